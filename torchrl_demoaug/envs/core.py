@@ -1,0 +1,166 @@
+"""The env proper, free of any RL framework: robot + task over N worlds, in numpy.
+
+The TorchRL env and the Gymnasium env are thin front ends over this class,
+so both see the same physics, observations, reward and reset logic.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from torchrl_demoaug.robot import ACTION_DIM, EE_SITE, Panda
+from torchrl_demoaug.sim import BatchedWorlds, build_model
+from torchrl_demoaug.tasks import Task
+
+N_SUBSTEPS = 20  # 20 x 2 ms = one 40 ms control step (25 Hz), as panda-gym
+OBJECT_OBS_DIM = 12  # position, Euler angles, linear velocity, angular velocity
+ROBOT_OBS_DIM = 7  # end-effector position and velocity, gripper width
+
+
+@dataclass
+class Observation:
+    """One batched read-out, every array with leading dimension N."""
+
+    observation: np.ndarray  # float32 [N, 7 + 12 * n_obj]
+    achieved_goal: np.ndarray  # float32 [N, 3 * n_obj]
+    desired_goal: np.ndarray  # float32 [N, 3 * n_obj]
+    is_success: np.ndarray  # bool [N]
+
+
+@dataclass
+class StepResult:
+    obs: Observation
+    reward: np.ndarray  # float32 [N]
+    truncated: np.ndarray  # bool [N]: the episode reached its fixed length (or its world was reset, see unstable)
+    unstable: np.ndarray  # bool [N]: the world blew up during this step and was reset
+
+
+def quat_to_euler(q: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw (extrinsic x-y-z, as PyBullet reports them) of quaternions ``[..., 4]`` (w, x, y, z)."""
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.stack([roll, pitch, yaw], axis=-1)
+
+
+def rotate_by_quat(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rotate vectors ``v [..., 3]`` by unit quaternions ``q [..., 4]`` (w, x, y, z)."""
+    qv = q[..., 1:]
+    t = 2 * np.cross(qv, v)
+    return v + q[..., :1] * t + np.cross(qv, t)
+
+
+class TaskSimulation:
+    """``num_worlds`` episodes of ``task`` run in lockstep.
+
+    Every world has its own random stream (spawned from the seed), its own
+    start and goal, and its own step counter: episodes have the task's fixed
+    length and never end on success.
+    """
+
+    def __init__(self, task: Task, num_worlds: int = 1, seed: int | None = None, num_threads: int | None = None):
+        self.task = task
+        self.num_worlds = num_worlds
+        model = build_model(task.objects)
+        self.model = model
+        self.worlds = BatchedWorlds(model, num_worlds, EE_SITE, N_SUBSTEPS, num_threads)
+        self.robot = Panda(model)
+        self.obj_qpos_adr = np.array([model.joint(f"{o.name}/joint").qposadr[0] for o in task.objects])
+        self.obj_dof_adr = np.array([model.joint(f"{o.name}/joint").dofadr[0] for o in task.objects])
+        self.target_mocap_ids = np.array([model.body(f"{o.name}_target/marker").mocapid[0] for o in task.objects])
+        n_obj = len(task.objects)
+        self.obs_dim = ROBOT_OBS_DIM + OBJECT_OBS_DIM * n_obj
+        self.goal_dim = 3 * n_obj
+        self.action_dim = ACTION_DIM
+        self.goals = np.zeros((num_worlds, n_obj, 3))
+        self.elapsed_steps = np.zeros(num_worlds, dtype=np.int64)
+        self._ctrl = np.zeros((num_worlds, model.nu))
+        self._template_qpos = model.qpos0.copy()
+        self.robot.neutral_qpos(self._template_qpos)
+        self._template_ctrl = np.zeros(model.nu)
+        self.robot.neutral_ctrl(self._template_ctrl)
+        self.seed(seed)
+
+    def seed(self, seed: int | None) -> None:
+        """Give each world its own stream, all derived from ``seed``."""
+        children = np.random.SeedSequence(seed).spawn(self.num_worlds)
+        self.rngs = [np.random.default_rng(child) for child in children]
+
+    # -- episodes ---------------------------------------------------------------
+    def reset(self, mask: np.ndarray | None = None) -> Observation:
+        """Start new episodes in the worlds selected by ``mask [N]`` (all if None)."""
+        indices = range(self.num_worlds) if mask is None else np.flatnonzero(mask)
+        for i in indices:
+            self.reset_world(i, *self.task.sample(self.rngs[i]))
+        return self.observe()
+
+    def reset_world(self, i: int, object_starts: np.ndarray, goals: np.ndarray) -> None:
+        """Start world ``i`` with the robot in its neutral pose and the blocks and goals given ([n_obj, 3])."""
+        qpos = self._template_qpos.copy()
+        for k, adr in enumerate(self.obj_qpos_adr):
+            qpos[adr : adr + 3] = object_starts[k]
+            qpos[adr + 3 : adr + 7] = (1.0, 0.0, 0.0, 0.0)
+        mocap = self.worlds.datas[i].mocap_pos.copy()
+        mocap[self.target_mocap_ids] = goals
+        self.worlds.set_state(i, qpos, self._template_ctrl, mocap)
+        self.goals[i] = goals
+        self.elapsed_steps[i] = 0
+
+    def step(self, action: np.ndarray) -> StepResult:
+        """Advance all worlds one control step. ``action [N, 4]`` is clipped to [-1, 1]."""
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (self.num_worlds, self.action_dim):
+            raise ValueError(f"action must have shape {(self.num_worlds, self.action_dim)}, got {action.shape}")
+        bad = ~np.isfinite(action)
+        if bad.any():
+            world, dim = np.argwhere(bad)[0]
+            raise ValueError(
+                f"non-finite action {action[world, dim]} in world {world}, dimension {dim} "
+                f"({int(bad.any(axis=1).sum())} world(s) affected); no world was stepped"
+            )
+        action = np.clip(action, -1.0, 1.0)
+        w = self.worlds
+        self._ctrl[:] = self._template_ctrl
+        self.robot.control(action, w.qpos, w.site_pos, w.site_mat, w.site_jac, self._ctrl)
+        unstable = w.step(self._ctrl)
+        self.elapsed_steps += 1
+        if unstable.any():
+            for i in np.flatnonzero(unstable):
+                self.reset_world(i, *self.task.sample(self.rngs[i]))
+        obs = self.observe()
+        reward = self.task.compute_reward(obs.achieved_goal, obs.desired_goal)
+        truncated = (self.elapsed_steps >= self.task.max_episode_steps) | unstable
+        return StepResult(obs, reward, truncated, unstable)
+
+    # -- read-out ---------------------------------------------------------------
+    def object_positions(self) -> np.ndarray:
+        """Block positions ``[N, n_obj, 3]``."""
+        qpos = self.worlds.qpos
+        return np.stack([qpos[:, a : a + 3] for a in self.obj_qpos_adr], axis=1)
+
+    def observe(self) -> Observation:
+        w, robot = self.worlds, self.robot
+        parts = [w.site_pos, robot.ee_velocity(w.site_jac, w.qvel), robot.gripper_width(w.qpos)[:, None]]
+        positions = self.object_positions()
+        for k, (qa, va) in enumerate(zip(self.obj_qpos_adr, self.obj_dof_adr)):
+            quat = w.qpos[:, qa + 3 : qa + 7]
+            # MuJoCo's free-joint angular velocity is in the body frame; report it in the world frame.
+            ang_world = rotate_by_quat(quat, w.qvel[:, va + 3 : va + 6])
+            parts += [positions[:, k], quat_to_euler(quat), w.qvel[:, va : va + 3], ang_world]
+        achieved = positions.reshape(self.num_worlds, -1).astype(np.float32)
+        desired = self.goals.reshape(self.num_worlds, -1).astype(np.float32)
+        return Observation(
+            observation=np.concatenate(parts, axis=1).astype(np.float32),
+            achieved_goal=achieved,
+            desired_goal=desired,
+            is_success=self.task.is_success(achieved, desired),
+        )
+
+    def render(self, world: int = 0, camera: str = "front", width: int = 480, height: int = 360) -> np.ndarray:
+        return self.worlds.render(world, camera, width, height)
+
+    def close(self) -> None:
+        self.worlds.close()

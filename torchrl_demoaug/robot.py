@@ -1,0 +1,100 @@
+"""The Franka Panda: its joints and actuators, and the task-space controller
+that turns a 4-D action (end-effector displacement, gripper-width change)
+into joint position targets.
+
+The controller follows panda-gym's action semantics: the end-effector target
+is the current position plus ``action[:3] * 0.05`` m (target z >= 0), the
+gripper target width is the current width plus ``action[3] * 0.2`` m, and the
+hand points straight down with its fingers along the world y axis. One damped
+least-squares step of differential inverse kinematics, with a null-space pull
+towards the neutral posture, maps that target to the seven joint servos.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from torchrl_demoaug.sim.mjcf import ROBOT_PREFIX
+
+ARM_JOINTS = tuple(f"joint{k}" for k in range(1, 8))
+FINGER_JOINTS = ("finger_left", "finger_right")
+NEUTRAL_ARM_QPOS = np.array([0.0, 0.41, 0.0, -1.85, 0.0, 2.26, 0.79])
+EE_SITE = ROBOT_PREFIX + "ee"
+MAX_GRIPPER_WIDTH = 0.08
+ACTION_DIM = 4
+
+
+class Panda:
+    """Addresses of the Panda in a composed model and its vectorised controller."""
+
+    ee_step = 0.05  # metres of end-effector target per unit of action
+    gripper_step = 0.2  # metres of width target per unit of action
+    ik_damping = 0.01
+    nullspace_gain = 0.1
+    # End effector pointing down, fingers opening along world y (panda-gym's pose).
+    target_rotation = np.diag([1.0, -1.0, -1.0])
+
+    def __init__(self, model: mujoco.MjModel):
+        def joint(name: str):
+            return model.joint(ROBOT_PREFIX + name)
+
+        self.arm_qpos_adr = np.array([joint(n).qposadr[0] for n in ARM_JOINTS])
+        self.arm_dof_adr = np.array([joint(n).dofadr[0] for n in ARM_JOINTS])
+        self.finger_qpos_adr = np.array([joint(n).qposadr[0] for n in FINGER_JOINTS])
+        self.arm_lower = np.array([joint(n).range[0] for n in ARM_JOINTS])
+        self.arm_upper = np.array([joint(n).range[1] for n in ARM_JOINTS])
+        self.arm_actuators = np.array([model.actuator(ROBOT_PREFIX + n).id for n in ARM_JOINTS])
+        self.gripper_actuator = model.actuator(ROBOT_PREFIX + "gripper").id
+
+    # -- state read-out -----------------------------------------------------------
+    def arm_qpos(self, qpos: np.ndarray) -> np.ndarray:
+        return qpos[:, self.arm_qpos_adr]
+
+    def gripper_width(self, qpos: np.ndarray) -> np.ndarray:
+        return qpos[:, self.finger_qpos_adr].sum(axis=1)
+
+    @staticmethod
+    def ee_velocity(site_jac: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+        return np.einsum("nij,nj->ni", site_jac[:, :3], qvel)
+
+    # -- reset ----------------------------------------------------------------------
+    def neutral_qpos(self, qpos: np.ndarray) -> None:
+        """Write the neutral pose (gripper open) into one world's ``qpos``."""
+        qpos[self.arm_qpos_adr] = NEUTRAL_ARM_QPOS
+        qpos[self.finger_qpos_adr] = MAX_GRIPPER_WIDTH / 2
+
+    def neutral_ctrl(self, ctrl: np.ndarray) -> None:
+        ctrl[self.arm_actuators] = NEUTRAL_ARM_QPOS
+        ctrl[self.gripper_actuator] = MAX_GRIPPER_WIDTH
+
+    # -- control --------------------------------------------------------------------
+    def control(
+        self,
+        action: np.ndarray,
+        qpos: np.ndarray,
+        site_pos: np.ndarray,
+        site_mat: np.ndarray,
+        site_jac: np.ndarray,
+        ctrl: np.ndarray,
+    ) -> None:
+        """Write joint and gripper targets for ``action [N, 4]`` (already in [-1, 1]) into ``ctrl [N, nu]``."""
+        target = site_pos + action[:, :3] * self.ee_step
+        target[:, 2] = np.maximum(target[:, 2], 0.0)
+        pos_err = target - site_pos
+        # Rotation error as the axis-angle-like vector 0.5 * sum_i (r_i x r*_i).
+        rot_err = 0.5 * np.cross(site_mat.transpose(0, 2, 1), self.target_rotation.T[None]).sum(axis=1)
+        err = np.concatenate([pos_err, rot_err], axis=1)  # [N, 6]
+
+        jac = site_jac[:, :, self.arm_dof_adr]  # [N, 6, 7]
+        jac_t = jac.transpose(0, 2, 1)
+        jjt = jac @ jac_t + (self.ik_damping**2) * np.eye(6)
+        jac_pinv = jac_t @ np.linalg.inv(jjt)  # [N, 7, 6]
+        q = self.arm_qpos(qpos)
+        dq = np.einsum("nij,nj->ni", jac_pinv, err)
+        nullspace = np.eye(7) - jac_pinv @ jac
+        dq += self.nullspace_gain * np.einsum("nij,nj->ni", nullspace, NEUTRAL_ARM_QPOS - q)
+        ctrl[:, self.arm_actuators] = np.clip(q + dq, self.arm_lower, self.arm_upper)
+
+        width = self.gripper_width(qpos)
+        ctrl[:, self.gripper_actuator] = np.clip(width + action[:, 3] * self.gripper_step, 0.0, MAX_GRIPPER_WIDTH)

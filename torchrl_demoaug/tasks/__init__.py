@@ -1,0 +1,18 @@
+"""The three tasks of the paper, by name."""
+
+from torchrl_demoaug.tasks.base import Task
+from torchrl_demoaug.tasks.pick_and_place import PickAndPlace
+from torchrl_demoaug.tasks.push import Push
+from torchrl_demoaug.tasks.stack import Stack
+
+TASKS: dict[str, type[Task]] = {"push": Push, "pick_and_place": PickAndPlace, "stack": Stack}
+
+
+def make_task(name: str) -> Task:
+    try:
+        return TASKS[name]()
+    except KeyError:
+        raise ValueError(f"unknown task {name!r}; known tasks: {', '.join(sorted(TASKS))}") from None
+
+
+__all__ = ["TASKS", "Task", "Push", "PickAndPlace", "Stack", "make_task"]

@@ -1,0 +1,63 @@
+"""What a task is: its blocks, how starts and goals are drawn, and when it is solved.
+
+A task knows nothing of the robot or of MuJoCo beyond the blocks it asks
+for; reward and success are pure functions of achieved and desired goals so
+that hindsight relabelling can call them on any batch (numpy or torch).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from torchrl_demoaug.sim.mjcf import ObjectSpec
+
+CUBE_HALF_SIZE = 0.02
+OBJECT_XY_RANGE = 0.15  # object starts and goals: U(-0.15, 0.15) on x and y (panda-gym)
+
+
+def _norm_last(x):
+    if isinstance(x, torch.Tensor):
+        return torch.linalg.vector_norm(x, dim=-1)
+    return np.linalg.norm(x, axis=-1)
+
+
+@dataclass(frozen=True)
+class Task:
+    """Base class: subclasses set the fields and implement ``sample``."""
+
+    name: str
+    objects: tuple[ObjectSpec, ...]
+    max_episode_steps: int
+    distance_threshold: float
+
+    @property
+    def goal_dim(self) -> int:
+        return 3 * len(self.objects)
+
+    def sample(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Draw ``(object_starts [n_obj, 3], goals [n_obj, 3])`` for one episode."""
+        raise NotImplementedError
+
+    def object_distances(self, achieved_goal, desired_goal):
+        """Distance of every block to its own goal: ``[..., n_obj]``."""
+        shape = (*achieved_goal.shape[:-1], len(self.objects), 3)
+        return _norm_last(achieved_goal.reshape(shape) - desired_goal.reshape(shape))
+
+    def is_success(self, achieved_goal, desired_goal):
+        """True where EVERY block is within ``distance_threshold`` of its goal: ``[...]`` bool."""
+        close = self.object_distances(achieved_goal, desired_goal) < self.distance_threshold
+        return close.all(-1) if isinstance(close, torch.Tensor) else close.all(axis=-1)
+
+    def compute_reward(self, achieved_goal, desired_goal):
+        """Sparse reward: 0 on success, -1 otherwise (float32, shape ``[...]``)."""
+        success = self.is_success(achieved_goal, desired_goal)
+        if isinstance(success, torch.Tensor):
+            return success.to(torch.float32) - 1.0
+        return success.astype(np.float32) - 1.0
+
+
+def xy_uniform(rng: np.random.Generator) -> np.ndarray:
+    return rng.uniform(-OBJECT_XY_RANGE, OBJECT_XY_RANGE, size=2)
