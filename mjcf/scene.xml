@@ -12,19 +12,18 @@
   <size memory="2M"/>
   <visual>
     <global offwidth="1280" offheight="960"/>
-    <quality shadowsize="0"/>
   </visual>
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.3 0.32 0.35" rgb2="0.25 0.27 0.3" width="256" height="256"/>
     <material name="floor" texture="grid" texrepeat="8 8"/>
-    <material name="table" rgba="0.82 0.80 0.76 1"/>
+    <material name="table" rgba="0.55 0.5 0.45 1"/>
   </asset>
   <worldbody>
-    <light name="key" pos="0.2 -0.6 1.5" dir="-0.2 0.4 -1" directional="true" castshadow="false"/>
-    <light name="fill" pos="-0.6 0.6 1.2" dir="0.4 -0.4 -1" directional="true" diffuse="0.4 0.4 0.4" castshadow="false"/>
+    <light name="key" pos="0.2 -0.6 1.5" dir="-0.2 0.4 -1" directional="true" diffuse="0.6 0.6 0.6" castshadow="false"/>
+    <light name="fill" pos="-0.6 0.6 1.2" dir="0.4 -0.4 -1" directional="true" diffuse="0.3 0.3 0.3" castshadow="false"/>
     <geom name="floor" type="plane" size="2 2 0.1" pos="0 0 -0.4" material="floor" contype="0" conaffinity="0"/>
     <geom name="table" type="box" size="0.55 0.35 0.2" pos="-0.3 0 -0.2" material="table" friction="0.5 0.005 0.0001"/>
     <frame name="robot_base" pos="-0.6 0 0"/>
-    <camera name="front" pos="0.75 0 0.55" xyaxes="0 1 0 -0.55 0 0.84" fovy="45"/>
+    <camera name="front" pos="0.6 -0.75 0.65" xyaxes="0.684 0.730 0 -0.350 0.328 0.877" fovy="55"/>
   </worldbody>
 </mujoco>

@@ -83,6 +83,7 @@ class TaskSimulation:
         self._template_ctrl = np.zeros(model.nu)
         self.robot.neutral_ctrl(self._template_ctrl)
         self.seed(seed)
+        self.reset()  # every world holds a valid episode from the start
 
     def seed(self, seed: int | None) -> None:
         """Give each world its own stream, all derived from ``seed``."""
