@@ -21,6 +21,8 @@ OPEN, CLOSE = 1.0, -1.0
 GAIN = 20.0  # proportional gain on the end-effector error
 VIA_TOLERANCE = 0.025  # way-points that need no precision are passed this close
 HOVER = 0.08  # height above a block at which the hand approaches and leaves it
+SETTLED_SPEED = 0.05  # m/s
+LOST_GRASP_DISTANCE = 0.03  # a held block's centre is within ~1 cm of the end effector
 
 
 @dataclass
@@ -29,6 +31,8 @@ class Move:
     gripper: float
     tolerance: float = 0.01
     max_steps: int = 15
+    holding: int | None = None  # block that must stay in the hand; if it is lost, retry the transport
+    retry_offset: int = 0  # phases back to the start of this transport
 
 
 @dataclass
@@ -65,11 +69,11 @@ def transport(k: int, destination: Destination, release: bool) -> list:
 
     phases = [
         Move(lambda b, ee: b[k] + [0.0, 0.0, HOVER], OPEN, tolerance=VIA_TOLERANCE),
-        Move(lambda b, ee: b[k], OPEN, tolerance=0.006),
+        Move(lambda b, ee: b[k], OPEN, tolerance=0.005),
         Grip(CLOSE),
-        Move(lambda b, ee: np.array([ee[0], ee[1], carry_height(b)]), CLOSE, tolerance=VIA_TOLERANCE),
-        Move(lambda b, ee: carried_to(carry_height(b) - destination(b)[2])(b, ee), CLOSE, VIA_TOLERANCE, 20),
-        Move(carried_to(0.0), CLOSE, tolerance=0.004),
+        Move(lambda b, ee: np.array([ee[0], ee[1], carry_height(b)]), CLOSE, VIA_TOLERANCE, holding=k, retry_offset=3),
+        Move(lambda b, ee: carried_to(carry_height(b) - destination(b)[2])(b, ee), CLOSE, VIA_TOLERANCE, 20, k, 4),
+        Move(carried_to(0.0), CLOSE, tolerance=0.004, holding=k, retry_offset=5),
     ]
     if release:
         phases += [
@@ -127,20 +131,29 @@ class ScriptedPolicy:
     def act(self, obs: Observation) -> np.ndarray:
         blocks = self.sim.object_positions()
         ee = obs.observation[:, :3].astype(np.float64)
+        speed = np.linalg.norm(obs.observation[:, 3:6], axis=1)
         actions = np.zeros((self.sim.num_worlds, 4))
         for i, phases in enumerate(self.plans):
-            actions[i] = self._world_action(i, phases, ee[i], blocks[i])
+            actions[i] = self._world_action(i, phases, ee[i], speed[i], blocks[i])
         return actions
 
-    def _world_action(self, i: int, phases: list, ee: np.ndarray, blocks: np.ndarray) -> np.ndarray:
+    def _world_action(self, i: int, phases: list, ee: np.ndarray, speed: float, blocks: np.ndarray) -> np.ndarray:
         while self.phase[i] < len(phases):
             phase = phases[self.phase[i]]
             if isinstance(phase, Grip):
                 done = self.phase_steps[i] >= phase.steps
                 command = np.zeros(3)
             else:
+                if phase.holding is not None and np.linalg.norm(blocks[phase.holding] - ee) > LOST_GRASP_DISTANCE:
+                    self.phase[i] -= phase.retry_offset
+                    self.phase_steps[i] = 0
+                    continue
                 error = phase.target(blocks, ee) - ee
-                done = np.linalg.norm(error) < phase.tolerance or self.phase_steps[i] >= phase.max_steps
+                # Precise way-points also wait for the arm to settle: closing the fingers
+                # while it still moves grasps the block off centre.
+                settled = phase.tolerance >= VIA_TOLERANCE or speed < SETTLED_SPEED
+                reached = np.linalg.norm(error) < phase.tolerance and settled
+                done = reached or self.phase_steps[i] >= phase.max_steps
                 command = np.clip(GAIN * error, -1.0, 1.0)
             if not done:
                 self.phase_steps[i] += 1

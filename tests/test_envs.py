@@ -1,0 +1,187 @@
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from torchrl.collectors import Collector
+from torchrl.envs.utils import check_env_specs
+
+import torchrl_demoaug  # noqa: F401  (registers the Gymnasium ids)
+from torchrl_demoaug.envs import PandaEnv, TaskSimulation, make_env
+from torchrl_demoaug.envs.gym_env import GYM_IDS
+from torchrl_demoaug.tasks import make_task
+
+TASKS = ["push", "pick_and_place", "stack"]
+DIMS = {"push": (19, 3), "pick_and_place": (19, 3), "stack": (31, 6)}
+
+
+@pytest.mark.parametrize("task", TASKS)
+@pytest.mark.parametrize("num_worlds", [1, 16])
+def test_specs(task, num_worlds):
+    env = make_env(task, num_worlds, seed=0)
+    check_env_specs(env)
+    obs_dim, goal_dim = DIMS[task]
+    assert env.observation_spec["observation"].shape == (num_worlds, obs_dim)
+    assert env.observation_spec["desired_goal"].shape == (num_worlds, goal_dim)
+    assert env.action_spec.shape == (num_worlds, 4)
+    env.close()
+
+
+def _random_rollout(task, seed, steps=30, num_worlds=3, num_threads=None):
+    env = PandaEnv(task, num_worlds=num_worlds, seed=seed, num_threads=num_threads)
+    actions = torch.Generator().manual_seed(123)
+    td = env.reset()
+    out = []
+    for _ in range(steps):
+        td["action"] = torch.rand(num_worlds, 4, generator=actions) * 2 - 1
+        td = env.step(td)
+        out.append(td["next", "observation"].clone())
+        td = td["next"]
+    env.close()
+    return torch.stack(out)
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_same_seed_same_rollout(task):
+    a = _random_rollout(task, seed=7)
+    b = _random_rollout(task, seed=7, num_threads=1)  # threading must not change results
+    assert torch.equal(a, b)
+    c = _random_rollout(task, seed=8)
+    assert not torch.equal(a, c)
+
+
+def test_worlds_of_a_batch_get_their_own_streams():
+    sim = TaskSimulation(make_task("pick_and_place"), num_worlds=8, seed=0)
+    obs = sim.reset()
+    starts = obs.achieved_goal
+    assert len({tuple(np.round(s, 6)) for s in starts}) == 8
+    sim.close()
+
+
+def _placed(task_name, starts, goals):
+    sim = TaskSimulation(make_task(task_name), num_worlds=1, seed=0)
+    sim.reset_world(0, np.array(starts, dtype=float), np.array(goals, dtype=float))
+    obs = sim.observe()
+    reward = sim.task.compute_reward(obs.achieved_goal, obs.desired_goal)
+    sim.close()
+    return bool(obs.is_success[0]), float(reward[0])
+
+
+def test_cube_on_goal_is_success():
+    assert _placed("push", [[0.1, 0.1, 0.02]], [[0.1, 0.1, 0.02]]) == (True, 0.0)
+    assert _placed("push", [[0.1, 0.1, 0.02]], [[0.1, 0.151, 0.02]]) == (False, -1.0)
+    assert _placed("pick_and_place", [[0.0, 0.0, 0.02]], [[0.0, 0.0, 0.06]]) == (True, 0.0)
+
+
+def test_stack_needs_each_cube_within_4cm():
+    goals = [[0.0, 0.0, 0.02], [0.0, 0.0, 0.06]]
+    assert _placed("stack", [[0.0, 0.0, 0.02], [0.1, 0.1, 0.02]], goals)[0] is False
+    # top cube 3.9 cm off its target: success; 4.1 cm off: failure (panda-gym's 6-D rule would accept both)
+    assert _placed("stack", [[0.0, 0.0, 0.02], [0.039, 0.0, 0.06]], goals) == (True, 0.0)
+    assert _placed("stack", [[0.0, 0.0, 0.02], [0.041, 0.0, 0.06]], goals) == (False, -1.0)
+    task = make_task("stack")
+    achieved = torch.tensor([[0.0, 0.0, 0.02, 0.041, 0.0, 0.06]])
+    assert task.compute_reward(achieved, torch.tensor([goals]).reshape(1, 6)).item() == -1.0
+
+
+def test_fixed_length_episodes_and_success_flag_every_step():
+    env = make_env("push", 2, seed=0)
+    td = env.rollout(50, break_when_any_done=False)
+    done = td["next", "done"].squeeze(-1)
+    assert not done[:, :-1].any() and done[:, -1].all()
+    assert not td["next", "terminated"].any()
+    assert td["next", "is_success"].shape == (2, 50, 1)
+    env.close()
+
+
+def test_out_of_range_actions_are_clipped():
+    def step_with(value):
+        sim = TaskSimulation(make_task("push"), num_worlds=1, seed=0)
+        obs = sim.step(np.full((1, 4), value)).obs.observation
+        sim.close()
+        return obs
+
+    np.testing.assert_array_equal(step_with(1.0), step_with(7.5))
+
+
+def test_non_finite_action_raises_and_leaves_worlds_unchanged():
+    sim = TaskSimulation(make_task("push"), num_worlds=3, seed=0)
+    before = sim.worlds.qpos.copy()
+    action = np.zeros((3, 4))
+    action[1, 2] = np.nan
+    with pytest.raises(ValueError, match="world 1, dimension 2"):
+        sim.step(action)
+    np.testing.assert_array_equal(sim.worlds.qpos, before)
+    assert (sim.elapsed_steps == 0).all()
+    sim.close()
+
+
+def test_unstable_world_is_reset_and_flagged():
+    sim = TaskSimulation(make_task("push"), num_worlds=2, seed=0)
+    sim.step(np.zeros((2, 4)))
+    sim.worlds.datas[1].qvel[:] = 1e12  # a physics blow-up in world 1 only
+    result = sim.step(np.zeros((2, 4)))
+    assert result.unstable.tolist() == [False, True]
+    assert result.truncated.tolist() == [False, True]
+    assert np.isfinite(result.obs.observation).all()
+    assert sim.elapsed_steps.tolist() == [2, 0]
+    sim.close()
+
+
+def test_unknown_task_lists_known_ones():
+    with pytest.raises(ValueError, match="known tasks: pick_and_place, push, stack"):
+        make_env("pushh")
+
+
+def test_end_effector_follows_commands_with_orientation_locked():
+    sim = TaskSimulation(make_task("push"), num_worlds=1, seed=0)
+    start = sim.observe().observation[0, :3].copy()
+    for _ in range(3):
+        obs = sim.step(np.array([[0.0, 1.0, 0.0, 0.0]])).obs
+    moved = obs.observation[0, :3] - start
+    assert moved[1] > 0.06 and abs(moved[0]) < 0.01 and abs(moved[2]) < 0.01
+    rotation = sim.worlds.site_mat[0]
+    np.testing.assert_allclose(rotation, np.diag([1.0, -1.0, -1.0]), atol=0.02)
+    sim.close()
+
+
+def test_collector_resets_worlds_at_episode_end():
+    env = make_env("pick_and_place", 4, seed=0)
+    collector = Collector(env, policy=None, frames_per_batch=4 * 50, total_frames=4 * 100)
+    firsts = []
+    for batch in collector:
+        assert batch.shape == (4, 50)
+        assert batch["next", "truncated"][:, -1].all()
+        firsts.append(batch["achieved_goal"][:, 0])
+    collector.shutdown()
+    assert not torch.allclose(firsts[0], firsts[1])  # a new episode, new cube starts
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_gymnasium_registration(task):
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make(GYM_IDS[task])
+    check_env(env.unwrapped, skip_render_check=True)
+    obs, info = env.reset(seed=3)
+    assert set(obs) == {"observation", "achieved_goal", "desired_goal"}
+    obs2, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    assert reward == env.unwrapped.compute_reward(obs2["achieved_goal"], obs2["desired_goal"], info)
+    env.close()
+
+
+def test_render_and_video_recorder(tmp_path):
+    from torchrl.envs import TransformedEnv
+    from torchrl.record import VideoRecorder
+    from torchrl.record.loggers import CSVLogger
+
+    env = make_env("stack", 1, seed=0, from_pixels=True, pixels_shape=(48, 64))
+    frame = env.render(width=64, height=48)
+    assert frame.shape == (48, 64, 3) and frame.dtype == np.uint8 and frame.std() > 10
+    wrist = env.render(camera="panda/wrist_camera", width=64, height=48)
+    assert wrist.std() > 5
+    logger = CSVLogger("video", log_dir=str(tmp_path), video_format="pt")
+    recorded = TransformedEnv(env, VideoRecorder(logger, tag="rollout", in_keys=["pixels"]))
+    recorded.rollout(5)
+    recorded.transform.dump()
+    assert list(tmp_path.rglob("*.pt"))
+    recorded.close()
