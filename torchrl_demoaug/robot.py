@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from torchrl_demoaug.sim.mjcf import ROBOT_PREFIX
+from torchrl_demoaug.sim.rotations import cross
 
 ARM_JOINTS = tuple(f"joint{k}" for k in range(1, 8))
 FINGER_JOINTS = ("finger_left", "finger_right")
@@ -83,7 +84,7 @@ class Panda:
         target[:, 2] = np.maximum(target[:, 2], 0.0)
         pos_err = target - site_pos
         # Rotation error as the axis-angle-like vector 0.5 * sum_i (r_i x r*_i).
-        rot_err = 0.5 * np.cross(site_mat.transpose(0, 2, 1), self.target_rotation.T[None]).sum(axis=1)
+        rot_err = 0.5 * cross(site_mat.transpose(0, 2, 1), self.target_rotation.T[None]).sum(axis=1)
         err = np.concatenate([pos_err, rot_err], axis=1)  # [N, 6]
 
         jac = site_jac[:, :, self.arm_dof_adr]  # [N, 6, 7]

@@ -12,6 +12,7 @@ import numpy as np
 
 from torchrl_demoaug.robot import ACTION_DIM, EE_SITE, Panda
 from torchrl_demoaug.sim import BatchedWorlds, build_model
+from torchrl_demoaug.sim.rotations import quat_to_euler, rotate_by_quat
 from torchrl_demoaug.tasks import Task
 
 N_SUBSTEPS = 20  # 20 x 2 ms = one 40 ms control step (25 Hz), as panda-gym
@@ -35,22 +36,6 @@ class StepResult:
     reward: np.ndarray  # float32 [N]
     truncated: np.ndarray  # bool [N]: the episode reached its fixed length (or its world was reset, see unstable)
     unstable: np.ndarray  # bool [N]: the world blew up during this step and was reset
-
-
-def quat_to_euler(q: np.ndarray) -> np.ndarray:
-    """Roll, pitch, yaw (extrinsic x-y-z, as PyBullet reports them) of quaternions ``[..., 4]`` (w, x, y, z)."""
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return np.stack([roll, pitch, yaw], axis=-1)
-
-
-def rotate_by_quat(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate vectors ``v [..., 3]`` by unit quaternions ``q [..., 4]`` (w, x, y, z)."""
-    qv = q[..., 1:]
-    t = 2 * np.cross(qv, v)
-    return v + q[..., :1] * t + np.cross(qv, t)
 
 
 class TaskSimulation:

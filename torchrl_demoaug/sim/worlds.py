@@ -15,11 +15,9 @@ from concurrent.futures import ThreadPoolExecutor
 import mujoco
 import numpy as np
 
-_BAD_WARNINGS = (
-    int(mujoco.mjtWarning.mjWARN_BADQACC),
-    int(mujoco.mjtWarning.mjWARN_BADQPOS),
-    int(mujoco.mjtWarning.mjWARN_BADQVEL),
-)
+_BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
+_BADQVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
+_BADQPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
 
 
 class BatchedWorlds:
@@ -65,9 +63,10 @@ class BatchedWorlds:
     # -- stepping -------------------------------------------------------------
     def step(self, ctrl: np.ndarray) -> np.ndarray:
         """Apply ``ctrl [N, nu]`` for one control step. Returns the mask of worlds
-        that went unstable (NaN state or a MuJoCo bad-acceleration warning)."""
+        that went unstable (non-finite state, or MuJoCo's own bad-state reset)."""
         self._ctrl = ctrl
         self._run(self._step_chunk)
+        self.unstable |= ~(np.isfinite(self.qpos).all(axis=1) & np.isfinite(self.qvel).all(axis=1))
         return self.unstable.copy()
 
     def _run(self, fn) -> None:
@@ -83,8 +82,9 @@ class BatchedWorlds:
             data = self.datas[i]
             data.ctrl[:] = self._ctrl[i]
             mujoco.mj_step(model, data, nstep)
-            bad = any(data.warning[w].number > 0 for w in _BAD_WARNINGS)
-            self.unstable[i] = bad or not np.isfinite(data.qpos).all() or not np.isfinite(data.qvel).all()
+            # On a bad position, velocity or acceleration MuJoCo warns and resets the world.
+            warnings = data.warning
+            self.unstable[i] = warnings[_BADQACC].number + warnings[_BADQVEL].number + warnings[_BADQPOS].number > 0
             self._gather(i)
 
     def _gather(self, i: int) -> None:

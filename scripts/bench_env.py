@@ -1,0 +1,152 @@
+"""Env stepping speed, side by side in one run (results: docs/BENCHMARKS.md).
+
+Per task, over one full episode with random actions:
+- the TorchRL env's steps/s at N=1 (one thread) and at N=64 worlds (one thread per core);
+- the floor: the same trajectories replayed as bare ``mj_step`` x 20 substeps
+  with the controls the env produced (physics alone: no controller, no
+  observations, no tensordicts), on the same threads;
+- panda-gym's PyBullet env (one core) where the optional ``bench`` extra is installed.
+Every measurement is repeated and interleaved; medians are reported.
+
+    python scripts/bench_env.py --repeats 5
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import mujoco
+import numpy as np
+import torch
+
+from torchrl_demoaug.envs import PandaEnv
+from torchrl_demoaug.envs.core import N_SUBSTEPS
+
+PANDA_GYM_IDS = {"push": "PandaPush-v3", "pick_and_place": "PandaPickAndPlace-v3", "stack": "PandaStack-v3"}
+
+
+class EpisodeBench:
+    """One env, one fixed episode of random actions, timed as the env and as bare physics."""
+
+    def __init__(self, task: str, num_worlds: int, threads: int):
+        self.env = PandaEnv(task, num_worlds=num_worlds, seed=0, num_threads=threads)
+        self.steps = self.env.task.max_episode_steps
+        generator = torch.Generator().manual_seed(0)
+        self.actions = [torch.rand(self.env.action_spec.shape, generator=generator) * 2 - 1 for _ in range(self.steps)]
+        self.pool = ThreadPoolExecutor(threads) if threads > 1 else None
+        bounds = np.linspace(0, num_worlds, threads + 1).astype(int)
+        self.chunks = [range(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
+        self.controls = self._record_controls()
+
+    def _restart(self) -> None:
+        self.env.set_seed(0)
+        self.env.reset()
+
+    def _record_controls(self) -> list[np.ndarray]:
+        self._restart()
+        datas, controls = self.env.sim.worlds.datas, []
+        td = self.env.reset()
+        for action in self.actions:
+            td["action"] = action
+            td = self.env.step(td)["next"]
+            controls.append(np.stack([d.ctrl.copy() for d in datas]))
+        return controls
+
+    def env_rate(self) -> float:
+        self._restart()
+        td = self.env.reset()
+        start = time.perf_counter()
+        for action in self.actions:
+            td["action"] = action
+            td = self.env.step(td)["next"]
+        return self.steps * self.env.batch_size[0] / (time.perf_counter() - start)
+
+    def physics_rate(self) -> float:
+        self._restart()
+        model, datas = self.env.sim.model, self.env.sim.worlds.datas
+
+        def replay(chunk, ctrl):
+            for i in chunk:
+                datas[i].ctrl[:] = ctrl[i]
+                mujoco.mj_step(model, datas[i], N_SUBSTEPS)
+
+        start = time.perf_counter()
+        for ctrl in self.controls:
+            if self.pool is None:
+                replay(self.chunks[0], ctrl)
+            else:
+                for f in [self.pool.submit(replay, c, ctrl) for c in self.chunks]:
+                    f.result()
+        return self.steps * len(datas) / (time.perf_counter() - start)
+
+    def close(self) -> None:
+        self.env.close()
+        if self.pool is not None:
+            self.pool.shutdown()
+
+
+def panda_gym_rate(task: str, steps: int) -> float | None:
+    try:
+        import gymnasium as gym
+        import panda_gym  # noqa: F401
+    except ImportError:
+        return None
+    env = gym.make(PANDA_GYM_IDS[task])
+    env.reset(seed=0)
+    start = time.perf_counter()
+    for _ in range(steps):
+        *_, terminated, truncated, _ = env.step(env.action_space.sample())
+        if terminated or truncated:
+            env.reset()
+    rate = steps / (time.perf_counter() - start)
+    env.close()
+    return rate
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--tasks", nargs="+", default=["push", "pick_and_place", "stack"])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--batch", type=int, default=64)
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    cores = os.cpu_count() or 1
+
+    print(f"machine: {cores} cores; medians of {args.repeats} interleaved repeats\n")
+    print(
+        f"| task | env N=1 | physics N=1 | env/physics cost N=1 | env N={args.batch} ({cores} threads) "
+        f"| physics N={args.batch} | env/physics cost N={args.batch} | panda-gym | N=1 vs panda-gym "
+        f"| N={args.batch} vs panda-gym |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for task in args.tasks:
+        single, batched = EpisodeBench(task, 1, 1), EpisodeBench(task, args.batch, cores)
+        runs: dict[str, list[float]] = {k: [] for k in ("env1", "phys1", "envN", "physN", "pg")}
+        for _ in range(args.repeats):
+            runs["env1"].append(single.env_rate())
+            runs["phys1"].append(single.physics_rate())
+            runs["envN"].append(batched.env_rate())
+            runs["physN"].append(batched.physics_rate())
+            rate = panda_gym_rate(task, 2 * single.steps)
+            if rate is not None:
+                runs["pg"].append(rate)
+        med = {k: statistics.median(v) if v else None for k, v in runs.items()}
+        cost1 = statistics.median(p / e for p, e in zip(runs["phys1"], runs["env1"]))
+        costN = statistics.median(p / e for p, e in zip(runs["physN"], runs["envN"]))
+        pg = med["pg"]
+        pg_cols = f"{pg:,.0f} | {med['env1'] / pg:.1f}x | {med['envN'] / pg:.1f}x" if pg else "not installed | - | -"
+        print(
+            f"| {task} | {med['env1']:,.0f} | {med['phys1']:,.0f} | {cost1:.2f} | {med['envN']:,.0f} "
+            f"| {med['physN']:,.0f} | {costN:.2f} | {pg_cols} |"
+        )
+        single.close()
+        batched.close()
+    print("\nsteps/s throughout; 'cost' = env time per step / bare physics time per step on the same trajectory.")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,120 @@
+"""Per-block state over time: smoothed pose, finite-difference velocities, and how long since each was seen.
+
+Each block's pose is smoothed with a first-order filter (``pose_smoothing``
+is the weight of a new measurement: 1 keeps the raw measurement), and its
+linear and angular velocities are finite differences of the smoothed pose
+over the frames' own timestamps, smoothed the same way. A block that is not
+seen keeps its last pose with zero velocity (a block nobody touches stays
+put) and its unseen-frame count grows; the hardware env ends the episode when
+that count passes its limit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from torchrl_demoaug.perception.block_measurement import BlockMeasurement
+from torchrl_demoaug.perception.transforms import (
+    euler_from_rotation,
+    nearest_rotation,
+    rotation_from_vector,
+    rotation_vector,
+)
+
+
+@dataclass
+class TrackedBlock:
+    position: np.ndarray
+    rotation: np.ndarray
+    linear_velocity: np.ndarray
+    angular_velocity: np.ndarray  # world frame, rad/s
+    timestamp: float  # of the last measurement
+    frames_unseen: int = 0
+
+
+class BlockTracker:
+    def __init__(self, n_blocks: int, pose_smoothing: float = 1.0, velocity_smoothing: float = 0.5):
+        for name, value in (("pose_smoothing", pose_smoothing), ("velocity_smoothing", velocity_smoothing)):
+            if not 0.0 < value <= 1.0:
+                raise ValueError(f"{name} must be in (0, 1], got {value}")
+        self.n_blocks = n_blocks
+        self.pose_smoothing = pose_smoothing
+        self.velocity_smoothing = velocity_smoothing
+        self.blocks: list[TrackedBlock | None] = [None] * n_blocks
+
+    def reset(self) -> None:
+        self.blocks = [None] * self.n_blocks
+
+    @property
+    def all_seen(self) -> bool:
+        """Whether every block has been measured at least once since the last reset."""
+        return all(block is not None for block in self.blocks)
+
+    @property
+    def frames_unseen(self) -> np.ndarray:
+        """Consecutive frames without a measurement, per block (a block never seen counts as unseen forever)."""
+        return np.array([np.iinfo(np.int32).max if b is None else b.frames_unseen for b in self.blocks])
+
+    def restart_unseen_counts(self) -> None:
+        """Count unseen frames from now on (at an episode's start, after the reset's survey)."""
+        for block in self.blocks:
+            if block is not None:
+                block.frames_unseen = 0
+
+    def update(self, measurements: dict[int, BlockMeasurement], timestamp: float) -> None:
+        for k in range(self.n_blocks):
+            measurement = measurements.get(k)
+            block = self.blocks[k]
+            if measurement is None:
+                if block is not None:
+                    block.frames_unseen += 1
+                    block.linear_velocity = np.zeros(3)
+                    block.angular_velocity = np.zeros(3)
+                continue
+            if block is None or block.frames_unseen > 0 or timestamp <= block.timestamp:
+                # First sight, or seen again after a gap: no trustworthy difference to take.
+                self.blocks[k] = TrackedBlock(
+                    position=measurement.position.copy(),
+                    rotation=measurement.rotation.copy(),
+                    linear_velocity=np.zeros(3),
+                    angular_velocity=np.zeros(3),
+                    timestamp=timestamp,
+                )
+                continue
+            self._filter(block, measurement, timestamp)
+
+    def _filter(self, block: TrackedBlock, measurement: BlockMeasurement, timestamp: float) -> None:
+        dt = timestamp - block.timestamp
+        a, b = self.pose_smoothing, self.velocity_smoothing
+        position = block.position + a * (measurement.position - block.position)
+        correction = rotation_vector(block.rotation.T @ measurement.rotation)
+        rotation = nearest_rotation(block.rotation @ rotation_from_vector(a * correction))
+        linear = (position - block.position) / dt
+        angular = rotation_vector(rotation @ block.rotation.T) / dt  # world-frame angular velocity
+        block.linear_velocity = block.linear_velocity + b * (linear - block.linear_velocity)
+        block.angular_velocity = block.angular_velocity + b * (angular - block.angular_velocity)
+        block.position, block.rotation, block.timestamp = position, rotation, timestamp
+
+    def positions(self) -> np.ndarray:
+        """``[n_blocks, 3]``; raises if a block has never been seen."""
+        return np.stack([self._seen(k).position for k in range(self.n_blocks)])
+
+    def observation(self) -> np.ndarray:
+        """``[n_blocks, 12]`` rows of the sim's layout: position, Euler xyz, linear velocity, angular velocity."""
+        rows = []
+        for k in range(self.n_blocks):
+            block = self._seen(k)
+            rows.append(
+                np.concatenate(
+                    [block.position, euler_from_rotation(block.rotation), block.linear_velocity, block.angular_velocity]
+                )
+            )
+        return np.stack(rows)
+
+    def _seen(self, k: int) -> TrackedBlock:
+        block = self.blocks[k]
+        if block is None:
+            raise RuntimeError(f"block {k} has not been seen yet")
+        return block
