@@ -105,6 +105,7 @@ class Demonstration:
     # -- files --------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
         """Write the file atomically: a temporary file beside ``path``, then a rename."""
+        self.validate()  # fields may have been changed since construction
         path = Path(path)
         header = {
             "format": FORMAT_NAME,
@@ -117,7 +118,7 @@ class Demonstration:
             "n_waypoints": self.n_frames,
         }
         lines = [json.dumps(header, allow_nan=False)]
-        lines += [json.dumps(row) for row in self.waypoints.tolist()]
+        lines += [json.dumps(row, allow_nan=False) for row in self.waypoints.tolist()]
         atomic_write_text(path, "\n".join(lines) + "\n")
         return path
 

@@ -41,10 +41,12 @@ RECORDING_SCENES: dict[str, tuple[list[list[float]], list[list[float]]]] = {
 
 @dataclass(frozen=True)
 class Recording:
-    """One recording style: its file and how the authors cut it.
+    """One recording style: its file and how it is cut.
 
-    ``trim_start``: the first frame used. ``z_offset``: metres added to every
-    z. ``segment_frames``: segment markers as frame numbers of the file.
+    ``trim_start``: the first frame used (the authors'). ``z_offset``: metres
+    added to every z in this project; ``authors_z_offset``: the authors'
+    value, kept for the record (docs/DEMOS.md says where and why they
+    differ). ``segment_frames``: segment markers as frame numbers of the file.
     """
 
     task: str
@@ -52,6 +54,7 @@ class Recording:
     file: str
     trim_start: int
     z_offset: float = 0.0
+    authors_z_offset: float = 0.0
     segment_frames: dict[str, int] = field(default_factory=dict)
     description: str = ""
 
@@ -62,12 +65,23 @@ class Recording:
 
 SHIPPED_DEMOS: dict[str, Recording] = {
     "push_pickup": Recording("push", "pickup", "test57.txt", 160, description="grasp, lift, set down at the goal"),
-    "push_drag": Recording("push", "drag", "test56.txt", 110, z_offset=-0.02, description="closed gripper drags the block"),
+    "push_drag": Recording(
+        "push", "drag", "test56.txt", 110, z_offset=-0.02, authors_z_offset=-0.02, description="closed gripper drags the block"
+    ),
     "pick_and_place": Recording(
         "pick_and_place", None, "test59.txt", 205, segment_frames={"z_start": 260}, description="grasp, lift, carry"
     ),
+    # Stack: -0.01 rather than the authors' -0.02, which puts our fingertips on
+    # the table while the 2 kg bottom block is carried low (docs/DEMOS.md).
     "stack": Recording(
-        "stack", None, "test69.txt", 0, z_offset=-0.02, segment_frames={"switch": 340}, description="block 1, then 2"
+        "stack",
+        None,
+        "test69.txt",
+        0,
+        z_offset=-0.01,
+        authors_z_offset=-0.02,
+        segment_frames={"switch": 340},
+        description="block 1 to the goal, then block 2 on top",
     ),
 }
 DEFAULT_DEMO_FOR_TASK = {"push": "push_pickup", "pick_and_place": "pick_and_place", "stack": "stack"}
@@ -185,6 +199,7 @@ def import_oculus(
             "n_frames_in_file": len(rows),
             "trim_start": trim_start,
             "z_offset": z_offset,
+            "authors_z_offset": recording.authors_z_offset,
             "segment_frames": dict(segment_frames),
             "axis_mapping": "sim = [z_vr, -x_vr, y_vr]; width = 2 * finger",
         },

@@ -22,7 +22,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from torchrl_demoaug.hardware.robot_driver import LOCKED_EE_ROTATION, RobotError, RobotState
-from torchrl_demoaug.perception.transforms import make_transform, quat_from_rotation
+from torchrl_demoaug.perception.transforms import quat_from_rotation
 
 
 def _import_franky():
@@ -115,7 +115,8 @@ class FrankyDriver:
 
     def is_moving(self) -> bool:
         with self._robot_call("poll motion"):
-            arm = self.robot.poll_motion()
+            self.robot.poll_motion()  # for the errors it raises; its return value is not "moving" (franky 2.0)
+            arm = self.robot.is_in_control  # a motion's control loop is running
             gripper = self._gripper_command is not None and not self._gripper_command.wait(0.0)
         return bool(arm or gripper)
 
@@ -130,7 +131,8 @@ class FrankyDriver:
 
     def hold(self) -> None:
         with self._robot_call("hold"):
-            self.robot.move(self._franky.CartesianStopMotion(), asynchronous=False)
+            if self.robot.is_in_control:  # a stop motion planned from standstill fails; nothing to stop then
+                self.robot.move(self._franky.CartesianStopMotion(), asynchronous=False)
 
     def recover(self) -> None:
         with self._robot_call("recover"):
@@ -138,9 +140,6 @@ class FrankyDriver:
                 raise RobotError("the robot's automatic error recovery failed")
 
     def close(self) -> None:
-        self._last_tick = None
-
-
-def locked_pose(position: np.ndarray) -> np.ndarray:
-    """``base_from_ee`` of the locked orientation at ``position``."""
-    return make_transform(LOCKED_EE_ROTATION, position)
+        # libfranka disconnects when its objects go; nothing is commanded here.
+        self._gripper_command = None
+        del self.robot, self.gripper

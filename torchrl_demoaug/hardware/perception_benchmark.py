@@ -22,11 +22,9 @@ from torchrl_demoaug.perception.block_measurement import measure_blocks
 from torchrl_demoaug.perception.cube_tags import TagLayout
 from torchrl_demoaug.perception.detection import TagDetector
 from torchrl_demoaug.perception.intrinsics import CameraIntrinsics
-from torchrl_demoaug.perception.transforms import euler_from_rotation, invert_transform, make_transform, rotation_about_z
+from torchrl_demoaug.perception.transforms import euler_from_rotation, make_transform, rotation_about_z
+from torchrl_demoaug.perception.visibility import box_fully_visible
 from torchrl_demoaug.tasks import make_task
-
-IMAGE_MARGIN_PX = 8  # a placement counts only if the whole block is this far inside the image
-
 
 @dataclass
 class PerceptionErrors:
@@ -54,19 +52,6 @@ def start_pose_camera(task_name: str = "push", lift: float = 0.0) -> tuple[np.nd
     return world_from_camera, intrinsics
 
 
-def _fully_visible(world_from_block, world_from_camera, intrinsics: CameraIntrinsics, half_size: float) -> bool:
-    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half_size
-    world = (world_from_block[:3, :3] @ corners.T).T + world_from_block[:3, 3]
-    camera = (invert_transform(world_from_camera) @ np.c_[world, np.ones(8)].T).T[:, :3]
-    if (camera[:, 2] <= 0).any():
-        return False
-    u = intrinsics.fx * camera[:, 0] / camera[:, 2] + intrinsics.cx
-    v = intrinsics.fy * camera[:, 1] / camera[:, 2] + intrinsics.cy
-    inside_u = (u >= IMAGE_MARGIN_PX) & (u <= intrinsics.width - 1 - IMAGE_MARGIN_PX)
-    inside_v = (v >= IMAGE_MARGIN_PX) & (v <= intrinsics.height - 1 - IMAGE_MARGIN_PX)
-    return bool((inside_u & inside_v).all())
-
-
 def random_visible_placement(
     rng: np.random.Generator, world_from_camera, intrinsics, half_size: float, xy_range: float = 0.15
 ) -> np.ndarray:
@@ -74,7 +59,7 @@ def random_visible_placement(
     for _ in range(10_000):
         x, y = rng.uniform(-xy_range, xy_range, size=2)
         pose = make_transform(rotation_about_z(rng.uniform(-np.pi, np.pi)), [x, y, half_size])
-        if _fully_visible(pose, world_from_camera, intrinsics, half_size):
+        if box_fully_visible(pose, half_size, world_from_camera, intrinsics):
             return pose
     raise RuntimeError("the camera sees no part of the table where a block fits")
 

@@ -101,17 +101,11 @@ class BlockTracker:
         """``[n_blocks, 3]``; raises if a block has never been seen."""
         return np.stack([self._seen(k).position for k in range(self.n_blocks)])
 
-    def observation(self) -> np.ndarray:
-        """``[n_blocks, 12]`` rows of the sim's layout: position, Euler xyz, linear velocity, angular velocity."""
-        rows = []
-        for k in range(self.n_blocks):
-            block = self._seen(k)
-            rows.append(
-                np.concatenate(
-                    [block.position, euler_from_rotation(block.rotation), block.linear_velocity, block.angular_velocity]
-                )
-            )
-        return np.stack(rows)
+    def observation_row(self, k: int) -> np.ndarray:
+        """Block ``k``'s 12 observation entries in the sim's layout: position, Euler xyz, linear and angular velocity."""
+        block = self._seen(k)
+        euler = euler_from_rotation(block.rotation)
+        return np.concatenate([block.position, euler, block.linear_velocity, block.angular_velocity])
 
     def _seen(self, k: int) -> TrackedBlock:
         block = self.blocks[k]

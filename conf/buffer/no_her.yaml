@@ -1,0 +1,4 @@
+defaults:
+  - her
+  - _self_
+her: false

@@ -1,0 +1,10 @@
+# The paper's human buffer: a VR recording augmented into n_episodes successful episodes.
+source: human
+name: ${env.task}      # a shipped recording (push_pickup, push_drag, pick_and_place, stack) or a demo file
+buffer: null           # or a buffer written by scripts/augment_demo.py (skips generation)
+n_episodes: 2000
+num_worlds: 64
+share: 0.25
+noise:
+  sigma: [0.0, 0.3]
+  theta: [0.1, 0.5]

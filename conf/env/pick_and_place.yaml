@@ -1,0 +1,2 @@
+# panda-gym PandaPickAndPlace; 50 steps per episode
+task: pick_and_place

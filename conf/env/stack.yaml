@@ -1,0 +1,2 @@
+# panda-gym PandaStack with the paper's success rule; 100 steps per episode
+task: stack

@@ -1,0 +1,4 @@
+# @package _global_
+# Pick-and-place, DDPG + HER
+defaults:
+  - override /env: pick_and_place

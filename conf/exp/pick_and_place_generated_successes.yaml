@@ -1,0 +1,5 @@
+# @package _global_
+# Ablation: the agent's own successes, augmented
+defaults:
+  - override /env: pick_and_place
+  - override /demo: generated_successes

@@ -1,0 +1,5 @@
+# @package _global_
+# Pick-and-place with the VR demo (paper fig. ablation)
+defaults:
+  - override /env: pick_and_place
+  - override /demo: human

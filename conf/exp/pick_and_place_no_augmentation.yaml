@@ -1,0 +1,5 @@
+# @package _global_
+# Ablation: only the recorded trajectory in the demo storage
+defaults:
+  - override /env: pick_and_place
+  - override /demo: no_augmentation

@@ -1,0 +1,5 @@
+# @package _global_
+# Ablation: a scripted oracle episode as the single example
+defaults:
+  - override /env: pick_and_place
+  - override /demo: non_human

@@ -1,0 +1,8 @@
+# @package _global_
+# Push with the drag demo, no HER (paper fig. push_pick_her)
+defaults:
+  - override /env: push
+  - override /demo: human
+  - override /buffer: no_her
+demo:
+  name: push_drag

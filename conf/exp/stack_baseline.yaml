@@ -1,0 +1,5 @@
+# @package _global_
+# Stack, DDPG + HER (fails in the paper)
+defaults:
+  - override /env: stack
+epochs: 300

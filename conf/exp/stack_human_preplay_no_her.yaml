@@ -1,0 +1,8 @@
+# @package _global_
+# Stack with demo buffer and pre-play, no HER (the paper's best stack result)
+defaults:
+  - override /env: stack
+  - override /demo: human
+  - override /preplay: demo
+  - override /buffer: no_her
+epochs: 300

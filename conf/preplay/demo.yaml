@@ -1,0 +1,8 @@
+# Pre-play: in `share` of the episodes the first n ~ U{0..T-1} steps follow a
+# trajectory generated from `demo` for the episode's own start and goal.
+enabled: true
+share: 0.5
+demo: ${env.task}
+noise:
+  sigma: [0.0, 0.3]
+  theta: [0.1, 0.5]

@@ -1,0 +1,28 @@
+# python scripts/train.py +exp=<preset> [overrides]; presets in conf/exp/.
+defaults:
+  - env: push
+  - algo: ddpg
+  - buffer: her
+  - demo: none
+  - preplay: none
+  - logger: default
+  - scale: paper
+  - _self_
+
+seed: 0
+epochs: 50
+device: cpu          # cuda: networks and updates on the GPU; the MuJoCo worlds stay on the CPU
+torch_threads: 2
+video_every: 10      # epochs between policy videos (0: none)
+resume: null         # a run directory: continue it from its last checkpoint
+
+hydra:
+  run:
+    dir: ${resume_or:${resume},runs/${env.task}/${now:%Y-%m-%d_%H-%M-%S}_seed${seed}}
+  sweep:
+    dir: runs/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.override_dirname}
+  job:
+    config:
+      override_dirname:
+        exclude_keys: [resume]

@@ -1,0 +1,136 @@
+"""Measure the demonstration augmentation: success share per shipped demo and noise level, and generation speed.
+
+    python scripts/bench_augment.py                     # both tables (a few minutes on 2 cores)
+    python scripts/bench_augment.py --skip-speed        # success shares only
+    python scripts/bench_augment.py --attempts 64 --repeats 1   # quick look
+
+Prints markdown tables for docs/BENCHMARKS.md. Success share = successful
+attempts / attempts, every attempt drawn from the task's own start and goal
+distribution. Speed: successful pick-and-place episodes per second of
+wall-clock generation (resets and episode assembly included), median of
+repeats, next to the env's raw steps per second (zero actions) measured in
+the same run with the same number of worlds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+
+import numpy as np
+
+from torchrl_demoaug.demos.augment import DemoAugmenter
+from torchrl_demoaug.demos.noise import DEFAULT_OU_DT, NoiseRanges
+from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, load_shipped
+from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.tasks import make_task
+
+AUTHORS_SIGMA, AUTHORS_THETA = (0.0, 0.3), (0.1, 0.5)
+NOISE_LEVELS = {
+    "none": NoiseRanges((0.0, 0.0), AUTHORS_THETA),
+    f"authors' ranges, dt {DEFAULT_OU_DT} (default)": NoiseRanges(AUTHORS_SIGMA, AUTHORS_THETA),
+    f"sigma = 0.3 fixed, dt {DEFAULT_OU_DT}": NoiseRanges((0.3, 0.3), AUTHORS_THETA),
+    "authors' ranges, dt 0.04 (control period)": NoiseRanges(AUTHORS_SIGMA, AUTHORS_THETA, 0.04),
+    "authors' ranges, dt 1 (per-step OU)": NoiseRanges(AUTHORS_SIGMA, AUTHORS_THETA, 1.0),
+}
+CLEARANCE = 0.06  # stack: the top block "in the way" when this close to the bottom block's straight carry path
+
+
+def _distance_to_segment(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    ab = b - a
+    t = np.clip(((point - a) * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-12), 0.0, 1.0)
+    return np.linalg.norm(point - (a + t[..., None] * ab), axis=-1)
+
+
+def success_shares(attempts: int, num_worlds: int, seed: int) -> None:
+    print("| demo | noise | attempts | success share |")
+    print("|---|---|---|---|")
+    stack_notes = []
+    for name in SHIPPED_DEMOS:
+        demo = load_shipped(name)
+        for level, ranges in NOISE_LEVELS.items():
+            sim = TaskSimulation(make_task(demo.task), num_worlds=num_worlds, seed=seed)
+            augmenter = DemoAugmenter(sim, demo, ranges, seed=seed)
+            in_way, won = [], []
+            while augmenter.attempts < attempts:
+                episodes, success = augmenter.run_batch()
+                if demo.task == "stack":
+                    first = episodes["achieved_goal"][:, 0].numpy().reshape(-1, 2, 3)
+                    goal = episodes["desired_goal"][:, 0].numpy().reshape(-1, 2, 3)
+                    in_way.append(_distance_to_segment(first[:, 1, :2], first[:, 0, :2], goal[:, 0, :2]) < CLEARANCE)
+                    won.append(success)
+            sim.close()
+            share = augmenter.successes / augmenter.attempts
+            print(f"| {name} | {level} | {augmenter.attempts} | {share:.3f} |", flush=True)
+            if in_way:
+                blocked, won = np.concatenate(in_way), np.concatenate(won)
+                stack_notes.append(
+                    f"stack, {level}: top block within {CLEARANCE} m of the bottom block's carry path in "
+                    f"{blocked.mean():.1%} of attempts; success {won[blocked].mean():.3f} there, "
+                    f"{won[~blocked].mean():.3f} elsewhere"
+                )
+    print()
+    for note in stack_notes:
+        print(f"- {note}")
+    print()
+
+
+def env_steps_per_second(task: str, num_worlds: int, steps: int = 200) -> float:
+    sim = TaskSimulation(make_task(task), num_worlds=num_worlds, seed=0)
+    sim.reset()
+    zeros = np.zeros((num_worlds, sim.action_dim))
+    start = time.perf_counter()
+    for _ in range(steps):
+        sim.step(zeros)
+    elapsed = time.perf_counter() - start
+    sim.close()
+    return steps * num_worlds / elapsed
+
+
+def speed(worlds: list[int], n_success: int, repeats: int, seed: int) -> None:
+    demo = load_shipped("pick_and_place")
+    print("| num_worlds | successful episodes/s (median) | runs | generation env steps/s | raw env steps/s |")
+    print("|---|---|---|---|---|")
+    for n in worlds:
+        rates, step_rates, raw = [], [], []
+        for r in range(repeats):
+            sim = TaskSimulation(make_task("pick_and_place"), num_worlds=n, seed=seed + r)
+            augmenter = DemoAugmenter(sim, demo, NoiseRanges(), seed=seed + r)
+            start = time.perf_counter()
+            episodes = augmenter.collect(n_success)
+            elapsed = time.perf_counter() - start
+            sim.close()
+            rates.append(episodes.batch_size[0] / elapsed)
+            step_rates.append(augmenter.attempts * sim.task.max_episode_steps / elapsed)
+            raw.append(env_steps_per_second("pick_and_place", n))
+        print(
+            f"| {n} | {statistics.median(rates):.1f} | {repeats} x {n_success} | "
+            f"{statistics.median(step_rates):.0f} | {statistics.median(raw):.0f} |",
+            flush=True,
+        )
+    print()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--attempts", type=int, default=256, help="attempts per demo and noise level")
+    parser.add_argument("--num-worlds", type=int, default=64)
+    parser.add_argument("--speed-worlds", type=int, nargs="+", default=[32, 64])
+    parser.add_argument("--speed-episodes", type=int, default=200, help="successful episodes per speed run")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--skip-shares", action="store_true")
+    parser.add_argument("--skip-speed", action="store_true")
+    args = parser.parse_args()
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs\n")
+    if not args.skip_shares:
+        success_shares(args.attempts, args.num_worlds, args.seed)
+    if not args.skip_speed:
+        speed(args.speed_worlds, args.speed_episodes, args.repeats, args.seed)
+
+
+if __name__ == "__main__":
+    main()

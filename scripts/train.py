@@ -1,0 +1,187 @@
+"""Train DDPG + HER with a demonstration buffer and pre-play (the paper's method).
+
+    python scripts/train.py +exp=stack_preplay
+    python scripts/train.py +exp=pick_and_place_human scale=small seed=1
+    python scripts/train.py -m +exp=push_baseline,push_drag seed=0,1,2
+    python scripts/train.py resume=runs/push/<run>        # continue a killed run
+
+One epoch = ``cycles_per_epoch`` cycles; a cycle collects one episode in
+every world, stores it, runs ``updates_per_cycle`` updates, then moves the
+target networks once (tau). After each epoch: deterministic evaluation,
+logs, a checkpoint.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import time
+from pathlib import Path
+
+import hydra
+import torch
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+
+from torchrl_demoaug.demos.noise import NoiseRanges
+from torchrl_demoaug.learner.agent import make_agent
+from torchrl_demoaug.learner.checkpoint import find_checkpoint, load_checkpoint, rng_state, save_checkpoint, set_rng_state
+from torchrl_demoaug.learner.demo_sources import GeneratedSuccesses, initial_demo_episodes
+from torchrl_demoaug.learner.evaluation import evaluate, record_video
+from torchrl_demoaug.learner.factories import (
+    make_buffer, make_collector, make_eval_env, make_loss, make_train_env, validate,
+)
+from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger
+from torchrl_demoaug.learner.replay import episodes_for_storage
+
+log = logging.getLogger("train")
+OmegaConf.register_new_resolver("resume_or", lambda resume, default: resume if resume else default, replace=True)
+
+
+def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool]:
+    """The config to train with, the run directory, and whether this is a resume."""
+    if not cfg.resume:
+        run_dir = Path(hydra.core.hydra_config.HydraConfig.get().runtime.output_dir)
+        OmegaConf.save(cfg, run_dir / "train_config.yaml")
+        return cfg, run_dir, False
+    run_dir = Path(cfg.resume)
+    if not (run_dir / "train_config.yaml").is_file():
+        raise FileNotFoundError(f"resume={run_dir}: no train_config.yaml there; pass the directory of a run")
+    saved = OmegaConf.load(run_dir / "train_config.yaml")
+    # Plain key=value overrides still apply on resume (e.g. epochs=300 to train longer).
+    overrides = [o for o in hydra.core.hydra_config.HydraConfig.get().overrides.task if not o.startswith(("resume=", "+", "~"))]
+    unknown = [o for o in overrides if OmegaConf.select(saved, o.split("=", 1)[0]) is None]
+    if unknown:
+        raise ValueError(f"on resume only plain overrides of existing keys apply; not: {', '.join(unknown)}")
+    return OmegaConf.merge(saved, OmegaConf.from_dotlist(overrides)), run_dir, True
+
+
+@hydra.main(config_path="../conf", config_name="train", version_base="1.3")
+def main(cfg: DictConfig) -> float:
+    cfg, run_dir, resuming = run_config(cfg)
+    validate(cfg)
+    torch.manual_seed(cfg.seed)
+    torch.set_num_threads(cfg.torch_threads)
+    device = torch.device(cfg.device)
+
+    env, eval_env = make_train_env(cfg), make_eval_env(cfg)
+    obs_dim = env.observation_spec["observation"].shape[-1]
+    goal_dim = env.observation_spec["desired_goal"].shape[-1]
+    agent = make_agent(obs_dim, goal_dim, env.action_spec.shape[-1], cfg.algo, seed=cfg.seed).to(device)
+    loss, target_update, optimizer = make_loss(cfg, agent, env)
+    buffer = make_buffer(cfg, env)
+    generated = None
+    if cfg.demo.source == "generated_successes":
+        noise = NoiseRanges(sigma=tuple(cfg.demo.noise.sigma), theta=tuple(cfg.demo.noise.theta))
+        generated = GeneratedSuccesses(cfg.env.task, cfg.demo.per_success, cfg.demo.num_worlds, noise, cfg.seed)
+
+    start_epoch, env_steps, wall_clock, run_id = 0, 0, 0.0, None
+    checkpoint = find_checkpoint(run_dir) if resuming else None
+    if checkpoint is not None:
+        state = load_checkpoint(checkpoint, buffer)
+        loss.load_state_dict(state["loss"])
+        agent.normalizer.load_state_dict(state["normalizer"])
+        agent.exploration.generator.set_state(state["exploration_rng"])
+        optimizer.load_state_dict(state["optimizer"])
+        env.set_seed(state["env_seed"])
+        set_rng_state(state["rng"])
+        start_epoch, env_steps, wall_clock, run_id = state["epoch"] + 1, state["env_steps"], state["wall_clock"], state["run_id"]
+        log.info("resuming %s at epoch %d", run_dir, start_epoch)
+    else:
+        demos = initial_demo_episodes(cfg.demo, cfg.env.task, cfg.seed)
+        if demos is not None:
+            buffer.storage.add_demos(demos)
+
+    wandb_logger = make_wandb_logger(cfg.logger, run_dir, run_id)
+    metrics = MetricsCSV(run_dir / "metrics.csv", resume_after_epoch=start_epoch - 1 if checkpoint else None)
+    collector = make_collector(cfg, env, agent.exploration_policy)
+    batches = iter(collector)
+    cycles = cfg.scale.cycles_per_epoch
+    progress = tqdm(total=cfg.epochs * cycles, initial=start_epoch * cycles, desc="train", unit="cycle")
+
+    for epoch in range(start_epoch, cfg.epochs):
+        epoch_start, collect_time, update_time = time.perf_counter(), 0.0, 0.0
+        losses, train_success = [], []
+        for _ in range(cycles):
+            # collect: one episode in every world
+            t0 = time.perf_counter()
+            collected = next(batches)
+            episodes = episodes_for_storage(collected)
+            buffer.extend(episodes)
+            agent.normalizer.update(episodes)
+            if generated is not None and (made := generated(collected)) is not None:
+                buffer.storage.add_demos(made)
+            train_success.append(collected["next", "is_success"][:, -1].float().mean().item())
+            env_steps += episodes.numel()
+            t1 = time.perf_counter()
+            # learn: a share of every batch from the demo storage, hindsight goals on agent rows
+            for _ in range(cfg.scale.updates_per_cycle):
+                batch = agent.normalizer(buffer.sample().to(device))
+                out = loss(batch)
+                total = sum(v for k, v in out.items() if k.startswith("loss_"))
+                optimizer.zero_grad()
+                total.backward()
+                optimizer.step()
+                losses.append(out.detach())
+            target_update.step()
+            collect_time += t1 - t0
+            update_time += time.perf_counter() - t1
+            progress.update(1)
+
+        eval_success = evaluate(eval_env, agent.policy, device)
+        wall_clock += time.perf_counter() - epoch_start
+        stacked = torch.stack(losses)
+        row = {
+            "epoch": epoch,
+            "eval_success": eval_success,
+            "train_success": sum(train_success) / len(train_success),
+            "env_steps": env_steps,
+            "episodes": env_steps // env.task.max_episode_steps,
+            "wall_clock_s": round(wall_clock, 2),
+            "loss_actor": stacked["loss_actor"].mean().item(),
+            "loss_critic": stacked["loss_value" if "loss_value" in stacked.keys() else "loss_qvalue"].mean().item(),
+            "mean_q": stacked["pred_value"].mean().item() if "pred_value" in stacked.keys() else float("nan"),
+            "agent_episodes": len(buffer.storage.agent),
+            "demo_episodes": buffer.storage.num_demo_episodes(),
+            "env_steps_per_s": round(cycles * cfg.scale.num_worlds * env.task.max_episode_steps / collect_time, 1),
+            "updates_per_s": round(cycles * cfg.scale.updates_per_cycle / update_time, 2),
+        }
+        metrics.log(row)
+        progress.set_postfix(epoch=epoch, eval=f"{eval_success:.2f}")
+        if wandb_logger is not None:
+            for key, value in row.items():
+                wandb_logger.log_scalar(key, value, step=epoch)
+        if cfg.video_every and (epoch + 1) % cfg.video_every == 0:
+            video = record_video(eval_env, agent.policy, run_dir / "videos" / f"epoch_{epoch:04d}.mp4")
+            if wandb_logger is not None:
+                import wandb
+
+                wandb_logger.experiment.log({"policy_video": wandb.Video(str(video))}, step=epoch)
+        state = {
+            "epoch": epoch,
+            "env_steps": env_steps,
+            "wall_clock": wall_clock,
+            "loss": loss.state_dict(),
+            "normalizer": agent.normalizer.state_dict(),
+            "exploration_rng": agent.exploration.generator.get_state(),
+            "optimizer": optimizer.state_dict(),
+            # the next epoch's episodes come from this seed: a resumed run collects fresh ones
+            "env_seed": cfg.seed + 1000 * (epoch + 1),
+            "rng": rng_state(),
+            "run_id": wandb_logger.experiment.id if wandb_logger is not None else None,
+            "config": OmegaConf.to_container(cfg),
+        }
+        env.set_seed(state["env_seed"])
+        save_checkpoint(run_dir, state, buffer)
+
+    progress.close()
+    collector.shutdown()
+    eval_env.close()
+    final = metrics.rows[-1]["eval_success"] if metrics.rows else float("nan")
+    log.info("done: %s, final eval success %s", run_dir, final)
+    return float(final)
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("WANDB_MODE", "offline")
+    main()

@@ -1,0 +1,335 @@
+"""One demonstration in, many successful episodes out (the paper's eq. 1-4).
+
+For a new episode's block starts and goals, the demonstration's waypoints
+are rescaled per axis and per segment so that the recorded start lands on
+the new start and the recorded goal on the new goal (eq. 1-3), and stretched
+over the episode's steps. A proportional controller tracks that path with
+Ornstein-Uhlenbeck noise added to its actions (eq. 4). Episodes run in
+lockstep in the batched env; only those that end in success are kept.
+docs/DEMOS.md gives the equations, the bounds and every place where this
+differs from the authors' code.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import torch
+from tensordict import TensorDict
+
+from torchrl_demoaug.demos.buffer import load_demo_buffer, save_demo_buffer
+from torchrl_demoaug.demos.convert import episode_to_demonstration
+from torchrl_demoaug.demos.format import Demonstration
+from torchrl_demoaug.demos.noise import NoiseRanges, OUNoise, Rngs
+from torchrl_demoaug.envs.core import Observation, TaskSimulation
+from torchrl_demoaug.robot import ACTION_DIM
+
+__all__ = [
+    "MAX_SCALE",
+    "GRIPPER_DELAY_STEPS",
+    "AUTHORS_GAINS",
+    "TRACKING_GAINS",
+    "axis_maps",
+    "rescale",
+    "track",
+    "DemoFollower",
+    "DemoAugmenter",
+    "generate",
+    "stack_episodes",
+    "OUNoise",
+    "NoiseRanges",
+    "save_demo_buffer",
+    "load_demo_buffer",
+    "episode_to_demonstration",
+]
+
+# Bound on the per-axis scale |a| of eq. 1: when the recorded start and goal
+# nearly coincide on an axis, a new span would otherwise blow the path up.
+# 3 is the largest scale the shipped demos need (stack, y: recorded span 0.1 m,
+# new span up to 0.3 m), so for them the bound never bites.
+MAX_SCALE = 3.0
+# Spans shorter than this (metres) count as "start and goal coincide": a = 1.
+COINCIDENT_SPAN = 1e-6
+# The P-controlled arm reaches a target a few steps after it is set while the
+# gripper follows within a step; the width target is delayed so that the
+# fingers close when the hand has arrived (docs/DEMOS.md, "Tracking").
+GRIPPER_DELAY_STEPS = 2
+# Gains on (target - [ee_x, ee_y, ee_z, width]): the authors' and this project's.
+AUTHORS_GAINS = 10.0 * np.array([1.0, 1.0, 1.0, 0.07])
+TRACKING_GAINS = 10.0 * np.array([1.0, 1.0, 1.0, 1.0])
+
+
+# -- eq. 1-3: the path for a new episode ------------------------------------------
+def axis_maps(demo: Demonstration, object_starts: np.ndarray, goals: np.ndarray, max_scale: float = MAX_SCALE):
+    """Per-block, per-axis linear maps ``p_gen = a * p_rec + b``: ``a, b [N, n_obj, 3]``.
+
+    ``a = (gen_goal - gen_start) / (rec_goal - rec_start)`` (eq. 1), 1 where the
+    recorded span is below COINCIDENT_SPAN, clipped to ``[-max_scale, max_scale]``;
+    ``b = gen_start - a * rec_start`` (eq. 2), so the start is always hit exactly
+    and the goal exactly whenever ``|a|`` is within the bound.
+    """
+    object_starts = np.asarray(object_starts, dtype=np.float64)
+    goals = np.asarray(goals, dtype=np.float64)
+    expected = (len(demo.object_starts), 3)
+    if object_starts.shape[1:] != expected or goals.shape != object_starts.shape:
+        raise ValueError(f"object_starts and goals must be [N, {expected[0]}, 3], got {object_starts.shape}, {goals.shape}")
+    recorded_span = demo.goals - demo.object_starts
+    coincident = np.abs(recorded_span) < COINCIDENT_SPAN
+    a = np.where(coincident, 1.0, (goals - object_starts) / np.where(coincident, 1.0, recorded_span))
+    a = np.clip(a, -max_scale, max_scale)
+    b = object_starts - a * demo.object_starts
+    return a, b
+
+
+def _frames_for_steps(n_frames: int, n_steps: int) -> np.ndarray:
+    """Recording frame used as the target of each step: the whole recording stretched over the episode."""
+    if n_steps < 2:
+        raise ValueError(f"an episode needs at least 2 steps, got {n_steps}")
+    # First frame at step 0, last frame at the last step (round half up).
+    return np.floor(np.arange(n_steps) * (n_frames - 1) / (n_steps - 1) + 0.5).astype(np.int64)
+
+
+def _segment_plan(demo: Demonstration, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each selected frame: which block's map applies, and on which axes ``[S, 3]`` it rescales.
+
+    push: x, y. pick-and-place: x, y, and z from "z_start" on (the lift
+    before it is kept as recorded). stack: x, y with block 0's map before
+    "switch" and block 1's from it on.
+    """
+    block = np.zeros(len(frames), dtype=np.int64)
+    rescaled = np.zeros((len(frames), 3), dtype=bool)
+    rescaled[:, :2] = True
+    if demo.task == "pick_and_place":
+        rescaled[:, 2] = frames >= demo.segments["z_start"]
+    elif demo.task == "stack":
+        block[frames >= demo.segments["switch"]] = 1
+    return block, rescaled
+
+
+def rescale(
+    demo: Demonstration,
+    object_starts: np.ndarray,
+    goals: np.ndarray,
+    n_steps: int,
+    *,
+    max_scale: float = MAX_SCALE,
+    gripper_delay: int = GRIPPER_DELAY_STEPS,
+) -> np.ndarray:
+    """Per-step targets ``[N, n_steps, 4]`` (ee x, y, z, gripper width) for N new episodes.
+
+    ``object_starts``, ``goals``: ``[N, n_obj, 3]``. The position targets are
+    the rescaled waypoints (eq. 1-3, one map per segment); the width target of
+    step t is the recorded width of step ``t - gripper_delay`` (never rescaled).
+    """
+    a, b = axis_maps(demo, object_starts, goals, max_scale)
+    frames = _frames_for_steps(demo.n_frames, n_steps)
+    block, rescaled = _segment_plan(demo, frames)
+    recorded = demo.waypoints[frames, :3]  # [S, 3]
+    mapped = a[:, block] * recorded + b[:, block]  # [N, S, 3]
+    position = np.where(rescaled, mapped, recorded)
+    width_frames = frames[np.maximum(np.arange(n_steps) - gripper_delay, 0)]
+    width = np.broadcast_to(demo.waypoints[width_frames, 3], (len(a), n_steps))
+    return np.concatenate([position, width[..., None]], axis=-1)
+
+
+# -- eq. 4: tracking ------------------------------------------------------------------
+def track(targets: np.ndarray, observation: np.ndarray, noise: np.ndarray, gains: np.ndarray = TRACKING_GAINS):
+    """Actions ``[N, 4]`` = clip(gains * (target - [ee, width]) + noise, -1, 1); ``targets [N, 4]``."""
+    current = np.concatenate([observation[:, 0:3], observation[:, 6:7]], axis=1)
+    return np.clip(gains * (targets - current) + noise, -1.0, 1.0)
+
+
+class DemoFollower:
+    """Drives N worlds along demonstration-like paths: rescaled targets, OU noise, P tracking.
+
+    ``reset`` when worlds start new episodes; ``act`` every step, passing each
+    world's step index (``sim.elapsed_steps``). Pre-play uses it for the
+    first steps of an episode; the augmentation for whole episodes.
+    """
+
+    def __init__(
+        self,
+        demo: Demonstration,
+        num_worlds: int,
+        n_steps: int,
+        noise: NoiseRanges,
+        rng: Rngs,
+        gains: np.ndarray = TRACKING_GAINS,
+    ):
+        self.demo = demo
+        self.n_steps = n_steps
+        self.gains = np.asarray(gains, dtype=np.float64)
+        self.noise = OUNoise(num_worlds, ACTION_DIM, noise, rng)
+        self.targets = np.zeros((num_worlds, n_steps, ACTION_DIM))
+
+    def reset(self, mask: np.ndarray | None, object_starts: np.ndarray, goals: np.ndarray) -> None:
+        """New episodes in the worlds of ``mask`` (all if None); ``object_starts``, ``goals`` ``[N, n_obj, 3]`` of ALL worlds."""
+        worlds = slice(None) if mask is None else np.flatnonzero(mask)
+        self.targets[worlds] = rescale(self.demo, object_starts[worlds], goals[worlds], self.n_steps)
+        self.noise.reset(mask)
+
+    def act(self, observation: np.ndarray, steps: np.ndarray) -> np.ndarray:
+        """Clipped actions ``[N, 4]`` for each world at its step ``steps [N]``."""
+        step = np.minimum(steps, self.n_steps - 1)
+        targets = self.targets[np.arange(len(step)), step]
+        return track(targets, observation, self.noise.sample(), self.gains)
+
+
+# -- generation in the batched env --------------------------------------------------------
+class DemoAugmenter:
+    """Generates successful episodes of ``sim``'s task from ``demo``; counts attempts and successes.
+
+    All worlds start together with starts and goals drawn by the task, run
+    the whole fixed-length episode, and the worlds that end in success are
+    kept (a world the physics had to reset mid-episode is a failed attempt).
+    """
+
+    def __init__(
+        self,
+        sim: TaskSimulation,
+        demo: Demonstration,
+        noise: NoiseRanges = NoiseRanges(),
+        seed: int | None = None,
+        gains: np.ndarray = TRACKING_GAINS,
+    ):
+        if demo.task != sim.task.name:
+            raise ValueError(f"a {demo.task!r} demonstration cannot drive the {sim.task.name!r} task")
+        self.sim = sim
+        self.demo = demo
+        self.noise = noise
+        self.n_steps = sim.task.max_episode_steps
+        self.follower = DemoFollower(demo, sim.num_worlds, self.n_steps, noise, np.random.default_rng(seed), gains)
+        self.attempts = 0
+        self.successes = 0
+
+    def run_batch(self) -> tuple[TensorDict, np.ndarray]:
+        """One episode in every world: ``(episodes [N, T], success [N])``."""
+        sim, n, steps = self.sim, self.sim.num_worlds, self.n_steps
+        obs = self._reset_all()
+        self.follower.reset(None, sim.object_positions(), sim.goals)
+        observations = [obs]
+        actions = np.zeros((steps, n, ACTION_DIM), dtype=np.float32)
+        rewards = np.zeros((steps, n), dtype=np.float32)
+        unstable = np.zeros(n, dtype=bool)
+        for t in range(steps):
+            # Step with the stored (float32) action itself, so that the buffer holds exactly what was executed.
+            actions[t] = self.follower.act(obs.observation, sim.elapsed_steps)
+            result = sim.step(actions[t])
+            obs = result.obs
+            observations.append(obs)
+            rewards[t] = result.reward
+            unstable |= result.unstable
+        success = obs.is_success & ~unstable
+        self.attempts += n
+        self.successes += int(success.sum())
+        return stack_episodes(observations, actions, rewards), success
+
+    def _reset_all(self) -> Observation:
+        """Start every world with the task's draw of starts and goals, rounded to float32.
+
+        The rounding makes the stored (float32) first observation an exact
+        record of the initial state: a stored episode replays bit for bit.
+        """
+        sim = self.sim
+        for i in range(sim.num_worlds):
+            starts, goals = sim.task.sample(sim.rngs[i])
+            sim.reset_world(i, starts.astype(np.float32).astype(np.float64), goals.astype(np.float32).astype(np.float64))
+        return sim.observe()
+
+    def collect(
+        self,
+        n_success: int,
+        max_attempts: int | None = None,
+        progress: Callable[[int], None] | None = None,
+    ) -> TensorDict:
+        """Run batches until ``n_success`` successful episodes (or ``max_attempts``); returns at most ``n_success``.
+
+        At least one batch runs. ``progress(k)`` is called with the number of new successes after each batch.
+        """
+        if n_success < 1:
+            raise ValueError(f"n_success must be >= 1, got {n_success}")
+        kept: list[TensorDict] = []
+        found = 0
+        start_attempts = self.attempts
+        while not kept or (found < n_success and (max_attempts is None or self.attempts - start_attempts < max_attempts)):
+            episodes, success = self.run_batch()
+            new = episodes[torch.from_numpy(np.flatnonzero(success)[: n_success - found])]
+            kept.append(new)
+            found += new.batch_size[0]
+            if progress is not None:
+                progress(new.batch_size[0])
+        episodes = torch.cat(kept)
+        episodes["episode"] = torch.arange(episodes.batch_size[0])[:, None].expand(episodes.batch_size).clone()
+        return episodes
+
+    def metadata(self) -> dict:
+        """What a buffer made by this augmenter records about its origin."""
+        return {
+            "task": self.sim.task.name,
+            "demo_source": self.demo.source,
+            "noise": self.noise.as_dict(),
+            "tracking_gains": self.follower.gains.tolist(),
+            "gripper_delay_steps": GRIPPER_DELAY_STEPS,
+            "max_scale": MAX_SCALE,
+            "attempts": self.attempts,
+            "successes": self.successes,
+        }
+
+
+def stack_episodes(observations: list[Observation], actions: np.ndarray, rewards: np.ndarray) -> TensorDict:
+    """Stack T+1 batched observations and T steps into episodes ``[N, T]`` (TorchRL collector layout)."""
+
+    def stacked(field: str) -> torch.Tensor:  # [N, T+1, ...]
+        return torch.from_numpy(np.stack([getattr(o, field) for o in observations], axis=1))
+
+    n, steps = actions.shape[1], actions.shape[0]
+    obs, achieved, desired = stacked("observation"), stacked("achieved_goal"), stacked("desired_goal")
+    success = stacked("is_success")[:, 1:, None]
+    last = torch.zeros(n, steps, 1, dtype=torch.bool)
+    last[:, -1] = True  # episodes have a fixed length and end by truncation only
+    return TensorDict(
+        {
+            "observation": obs[:, :-1],
+            "achieved_goal": achieved[:, :-1],
+            "desired_goal": desired[:, :-1],
+            "action": torch.from_numpy(actions).transpose(0, 1),
+            "episode": torch.zeros(n, steps, dtype=torch.int64),
+            "next": {
+                "observation": obs[:, 1:],
+                "achieved_goal": achieved[:, 1:],
+                "desired_goal": desired[:, 1:],
+                "reward": torch.from_numpy(rewards).transpose(0, 1)[..., None],
+                "is_success": success,
+                "done": last.clone(),
+                "terminated": torch.zeros_like(last),
+                "truncated": last,
+            },
+        },
+        batch_size=[n, steps],
+    )
+
+
+def generate(
+    sim: TaskSimulation,
+    demo: Demonstration,
+    n_success: int,
+    sigma_range: tuple[float, float] = (0.0, 0.3),
+    theta_range: tuple[float, float] = (0.1, 0.5),
+    *,
+    ou_dt: float | None = None,
+    seed: int | None = None,
+    max_attempts: int | None = None,
+) -> TensorDict:
+    """Exactly ``n_success`` successful episodes ``[E, T]`` generated from ``demo`` in ``sim``.
+
+    Raises RuntimeError if ``max_attempts`` episodes did not yield that many.
+    """
+    ranges = NoiseRanges(sigma_range, theta_range) if ou_dt is None else NoiseRanges(sigma_range, theta_range, ou_dt)
+    augmenter = DemoAugmenter(sim, demo, ranges, seed)
+    episodes = augmenter.collect(n_success, max_attempts)
+    if episodes.batch_size[0] < n_success:
+        raise RuntimeError(
+            f"only {episodes.batch_size[0]} of {n_success} successful episodes after {augmenter.attempts} attempts"
+        )
+    return episodes

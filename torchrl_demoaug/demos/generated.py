@@ -1,0 +1,60 @@
+"""The "generated successes" demonstration source of the paper's ablation.
+
+Instead of a human demonstration, the agent's own successful episodes seen
+so far during training are converted into demonstrations and augmented
+exactly like the human one. The learner offers it every batch of finished
+episodes and asks it for augmented episodes when it refreshes its demo
+buffer.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+from tensordict import TensorDict
+
+from torchrl_demoaug.demos.augment import DemoAugmenter
+from torchrl_demoaug.demos.convert import episode_to_demonstration
+from torchrl_demoaug.demos.format import Demonstration
+from torchrl_demoaug.demos.noise import NoiseRanges
+from torchrl_demoaug.envs.core import TaskSimulation
+
+
+class GeneratedSuccesses:
+    """Keeps the ``max_sources`` most recent successful agent episodes and augments them on request.
+
+    ``sim`` is a TaskSimulation of the training task reserved for generation
+    (it is reset freely).
+    """
+
+    def __init__(self, sim: TaskSimulation, noise: NoiseRanges = NoiseRanges(), seed: int | None = None, max_sources: int = 16):
+        self.sim = sim
+        self.noise = noise
+        self.rng = np.random.default_rng(seed)
+        self.sources: deque[Demonstration] = deque(maxlen=max_sources)
+        self.attempts = 0
+        self.successes = 0
+
+    def add_episodes(self, episodes: TensorDict) -> int:
+        """Convert the episodes of ``episodes [B, T]`` that end in success into sources; returns how many."""
+        final_success = episodes["next", "is_success"][:, -1].reshape(-1).numpy()
+        for i in np.flatnonzero(final_success):
+            self.sources.append(episode_to_demonstration(episodes[int(i)], self.sim.task.name, {"kind": "agent_success"}))
+        return int(final_success.sum())
+
+    def generate(self, n_success: int, max_attempts: int | None = None) -> TensorDict | None:
+        """Up to ``n_success`` successful episodes ``[E, T]`` augmented from one stored success drawn at random.
+
+        None while no successful episode has been offered. Fewer than
+        ``n_success`` when ``max_attempts`` runs out (an agent's lucky success
+        may augment badly).
+        """
+        if not self.sources:
+            return None
+        demo = self.sources[int(self.rng.integers(len(self.sources)))]
+        augmenter = DemoAugmenter(self.sim, demo, self.noise, seed=int(self.rng.integers(2**63)))
+        episodes = augmenter.collect(n_success, max_attempts)
+        self.attempts += augmenter.attempts
+        self.successes += augmenter.successes
+        return episodes

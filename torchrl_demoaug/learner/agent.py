@@ -1,0 +1,45 @@
+"""The agent: normaliser, actor, critic, and the policies built from them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from tensordict.nn import TensorDictModule, TensorDictSequential
+from torchrl.modules import ValueOperator
+
+from torchrl_demoaug.learner.exploration import GaussianAndRandomActions
+from torchrl_demoaug.learner.networks import make_actor, make_critic
+from torchrl_demoaug.learner.normalizer import ObservationGoalNormalizer
+
+
+@dataclass
+class Agent:
+    normalizer: ObservationGoalNormalizer
+    actor: TensorDictModule
+    critic: ValueOperator
+    exploration: GaussianAndRandomActions
+
+    @property
+    def policy(self) -> TensorDictSequential:
+        """Deterministic: normalise, act (evaluation, deployment)."""
+        return TensorDictSequential(self.normalizer, self.actor)
+
+    @property
+    def exploration_policy(self) -> TensorDictSequential:
+        """What the collector runs: normalise, act, add exploration noise."""
+        return TensorDictSequential(self.normalizer, self.actor, self.exploration)
+
+    def to(self, device) -> "Agent":
+        for module in (self.normalizer, self.actor, self.critic):
+            module.to(device)
+        return self
+
+
+def make_agent(obs_dim: int, goal_dim: int, action_dim: int, cfg, seed: int | None = None) -> Agent:
+    hidden = tuple(cfg.hidden)
+    return Agent(
+        normalizer=ObservationGoalNormalizer(obs_dim, goal_dim, eps=cfg.norm_eps, clip=cfg.norm_clip),
+        actor=make_actor(obs_dim, goal_dim, action_dim, hidden),
+        critic=make_critic(obs_dim, goal_dim, action_dim, hidden),
+        exploration=GaussianAndRandomActions(cfg.noise_sigma, cfg.random_action_share, seed=seed),
+    )

@@ -1,0 +1,62 @@
+"""Everything a run needs to continue exactly where it stopped, written atomically.
+
+``<run>/checkpoint/`` holds ``state.pt`` (networks, optimisers, normaliser,
+RNG states, epoch, logger run id, ...) and ``buffer/`` (both storages and
+the sampler). A new checkpoint is written beside the old one and swapped in
+by renames, so a run killed mid-write still has its previous checkpoint.
+"""
+
+from __future__ import annotations
+
+import random
+import shutil
+from pathlib import Path
+
+import numpy as np
+import torch
+
+STATE_FILE = "state.pt"
+
+
+def rng_state() -> dict:
+    return {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()}
+
+
+def set_rng_state(state: dict) -> None:
+    torch.set_rng_state(state["torch"])
+    np.random.set_state(state["numpy"])
+    random.setstate(state["python"])
+
+
+def save_checkpoint(run_dir: Path, state: dict, replay_buffer) -> Path:
+    final = Path(run_dir) / "checkpoint"
+    staging = Path(run_dir) / "checkpoint.writing"
+    if staging.exists():
+        shutil.rmtree(staging)
+    staging.mkdir(parents=True)
+    torch.save(state, staging / STATE_FILE)
+    replay_buffer.dumps(staging / "buffer")
+    previous = Path(run_dir) / "checkpoint.previous"
+    if final.exists():
+        if previous.exists():
+            shutil.rmtree(previous)
+        final.rename(previous)
+    staging.rename(final)
+    if previous.exists():
+        shutil.rmtree(previous)
+    return final
+
+
+def find_checkpoint(run_dir: Path) -> Path | None:
+    """The newest complete checkpoint of a run (a swap interrupted half-way leaves ``checkpoint.previous``)."""
+    for name in ("checkpoint", "checkpoint.previous"):
+        path = Path(run_dir) / name
+        if (path / STATE_FILE).is_file():
+            return path
+    return None
+
+
+def load_checkpoint(path: Path, replay_buffer) -> dict:
+    state = torch.load(Path(path) / STATE_FILE, weights_only=False)
+    replay_buffer.loads(Path(path) / "buffer")
+    return state

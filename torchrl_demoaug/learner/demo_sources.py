@@ -1,0 +1,136 @@
+"""Where the demo storage's episodes come from: the paper's sources and ablations.
+
+- ``human``: a shipped VR recording (or a demo file), augmented into
+  ``n_episodes`` successful episodes;
+- ``non_human``: the same, from one episode of the scripted oracle instead of a person;
+- ``no_augmentation``: the single recorded trajectory, replayed once at its
+  recorded start and goal, without rescaling or noise;
+- ``generated_successes``: empty at first; the agent's own successful
+  episodes are converted and augmented into it during training;
+- ``none``: the baseline (no demo rows in any batch).
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import torch
+from tensordict import TensorDict, TensorDictBase
+
+from torchrl_demoaug.demos import format as demo_format
+from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, episode_to_demonstration, load_demo_buffer
+from torchrl_demoaug.demos.augment import stack_episodes
+from torchrl_demoaug.demos.noise import NoiseRanges
+from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, load_shipped
+from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.oracles import ScriptedPolicy
+from torchrl_demoaug.tasks import make_task
+
+SOURCES = ("none", "human", "non_human", "no_augmentation", "generated_successes")
+log = logging.getLogger(__name__)
+
+
+def load_demonstration(name_or_path: str, task: str) -> demo_format.Demonstration:
+    """A shipped recording by name (``push_pickup``, ``push_drag``, ``pick_and_place``, ``stack``) or a demo file."""
+    demo = load_shipped(name_or_path) if name_or_path in SHIPPED_DEMOS else demo_format.load(name_or_path)
+    if demo.task != task:
+        raise ValueError(
+            f"demo {name_or_path!r} is a {demo.task!r} demonstration but the task is {task!r}: "
+            f"pick a demo of this task (shipped: {', '.join(SHIPPED_DEMOS)}) or change env"
+        )
+    return demo
+
+
+def oracle_demonstration(task: str, seed: int) -> demo_format.Demonstration:
+    """One successful episode of the scripted oracle, in the demo format (the non-human demo)."""
+    sim = TaskSimulation(make_task(task), num_worlds=8, seed=seed)
+    policy = ScriptedPolicy(sim)
+    obs = sim.reset()
+    policy.reset()
+    frames = [obs]
+    for _ in range(sim.task.max_episode_steps):
+        obs = sim.step(policy.act(obs)).obs
+        frames.append(obs)
+    sim.close()
+    world = int(np.flatnonzero(obs.is_success)[0])
+    episode = {
+        "observation": np.stack([f.observation[world] for f in frames]),
+        "achieved_goal": np.stack([f.achieved_goal[world] for f in frames]),
+        "desired_goal": np.stack([f.desired_goal[world] for f in frames]),
+    }
+    return episode_to_demonstration(episode, task, source={"kind": "scripted oracle", "seed": seed})
+
+
+def _augment(demo, task: str, n_episodes: int, num_worlds: int, noise: NoiseRanges, seed: int) -> TensorDict:
+    sim = TaskSimulation(make_task(task), num_worlds=num_worlds, seed=seed)
+    augmenter = DemoAugmenter(sim, demo, noise, seed=seed)
+    episodes = augmenter.collect(n_episodes)
+    log.info("augmented %d demo episodes: %d of %d attempts succeeded", len(episodes), augmenter.successes, augmenter.attempts)
+    sim.close()
+    return episodes
+
+
+def _replay_recording(demo, task: str) -> TensorDict:
+    """The recorded path tracked once, noise-free, at the recorded start and goal
+    (where eq. 1-3 is the identity): the "no augmentation" buffer of one episode."""
+    sim = TaskSimulation(make_task(task), num_worlds=1, seed=0)
+    follower = DemoFollower(demo, 1, sim.task.max_episode_steps, NoiseRanges(sigma=(0.0, 0.0)), np.random.default_rng(0))
+    sim.reset_world(0, demo.object_starts, demo.goals)
+    follower.reset(None, demo.object_starts[None], demo.goals[None])
+    observations = [sim.observe()]
+    actions, rewards = [], []
+    for _ in range(sim.task.max_episode_steps):
+        actions.append(follower.act(observations[-1].observation, sim.elapsed_steps).astype(np.float32))
+        result = sim.step(actions[-1])
+        observations.append(result.obs)
+        rewards.append(result.reward)
+    sim.close()
+    return stack_episodes(observations, np.stack(actions), np.stack(rewards))
+
+
+def initial_demo_episodes(cfg, task: str, seed: int) -> TensorDictBase | None:
+    """The demo storage's content at the start of training, per ``cfg`` (the ``demo`` config group)."""
+    if cfg.source not in SOURCES:
+        raise ValueError(f"unknown demo source {cfg.source!r}; known: {', '.join(SOURCES)}")
+    if cfg.source in ("none", "generated_successes"):
+        return None
+    if cfg.get("buffer"):
+        episodes, meta = load_demo_buffer(cfg.buffer)
+        if meta.get("task") != task:
+            raise ValueError(f"demo buffer {cfg.buffer} holds {meta.get('task')!r} episodes, not {task!r}")
+        return episodes
+    noise = NoiseRanges(sigma=tuple(cfg.noise.sigma), theta=tuple(cfg.noise.theta))
+    if cfg.source == "human":
+        return _augment(load_demonstration(cfg.name, task), task, cfg.n_episodes, cfg.num_worlds, noise, seed)
+    if cfg.source == "non_human":
+        return _augment(oracle_demonstration(task, seed), task, cfg.n_episodes, cfg.num_worlds, noise, seed)
+    return _replay_recording(load_demonstration(cfg.name, task), task)
+
+
+class GeneratedSuccesses:
+    """The "generated successes" ablation: each successful agent episode becomes a
+    demonstration, augmented into ``per_success`` new successful episodes."""
+
+    def __init__(self, task: str, per_success: int, num_worlds: int, noise: NoiseRanges, seed: int):
+        self.task = task
+        self.per_success = per_success
+        self.sim = TaskSimulation(make_task(task), num_worlds=num_worlds, seed=seed)
+        self.noise = noise
+        self.seed = seed
+
+    def __call__(self, batch: TensorDictBase, max_sources: int = 4) -> TensorDictBase | None:
+        success = batch["next", "is_success"][:, -1].reshape(-1)
+        made = []
+        for index in torch.nonzero(success).flatten()[:max_sources].tolist():
+            episode = batch[index]
+            arrays = {
+                "observation": torch.cat([episode["observation"], episode["next", "observation"][-1:]]).numpy(),
+                "achieved_goal": torch.cat([episode["achieved_goal"], episode["next", "achieved_goal"][-1:]]).numpy(),
+                "desired_goal": torch.cat([episode["desired_goal"], episode["next", "desired_goal"][-1:]]).numpy(),
+            }
+            demo = episode_to_demonstration(arrays, self.task, source={"kind": "agent success"})
+            self.seed += 1
+            made.append(DemoAugmenter(self.sim, demo, self.noise, seed=self.seed).collect(self.per_success))
+        made = [m for m in made if m.shape[0]]
+        return torch.cat(made) if made else None

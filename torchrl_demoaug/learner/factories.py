@@ -1,0 +1,110 @@
+"""Small named factories that build each part of a training run from its config."""
+
+from __future__ import annotations
+
+import torch
+from omegaconf import DictConfig
+from torchrl.collectors import Collector
+from torchrl.envs import EnvBase, TransformedEnv
+from torchrl.objectives import SoftUpdate, TD3Loss, ValueEstimators
+
+from torchrl_demoaug.demos.noise import NoiseRanges
+from torchrl_demoaug.envs import PandaEnv
+from torchrl_demoaug.learner.agent import Agent
+from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration
+from torchrl_demoaug.learner.loss import DDPGHERLoss
+from torchrl_demoaug.learner.preplay import PrePlay
+from torchrl_demoaug.learner.replay import make_replay_buffer
+from torchrl_demoaug.tasks import TASKS
+
+ALGOS = ("ddpg", "td3")
+
+
+def validate(cfg: DictConfig) -> None:
+    """Fail before any work starts, with a message that names the fix."""
+    if cfg.env.task not in TASKS:
+        raise ValueError(f"env.task={cfg.env.task!r} is not a task; use one of {', '.join(TASKS)}")
+    if cfg.algo.name not in ALGOS:
+        raise ValueError(f"algo={cfg.algo.name!r} is not supported; use one of {', '.join(ALGOS)}")
+    if cfg.demo.source not in SOURCES:
+        raise ValueError(f"demo.source={cfg.demo.source!r} is unknown; use one of {', '.join(SOURCES)}")
+    if not 0.0 <= cfg.demo.share <= 1.0:
+        raise ValueError(f"demo.share={cfg.demo.share} must be in [0, 1] (0.25 in the paper, 0 for the baseline)")
+    if cfg.demo.source == "none" and cfg.demo.share > 0:
+        raise ValueError("demo.source=none draws no demo rows: set demo.share=0 or choose a demo source (demo=human)")
+    if cfg.demo.source in ("human", "no_augmentation") and not cfg.demo.get("buffer"):
+        load_demonstration(cfg.demo.name, cfg.env.task)  # raises if the demo is of another task
+    if cfg.preplay.enabled:
+        load_demonstration(cfg.preplay.demo, cfg.env.task)
+    if cfg.scale.num_worlds < 1 or cfg.scale.cycles_per_epoch < 1:
+        raise ValueError("scale.num_worlds and scale.cycles_per_epoch must be >= 1")
+
+
+def make_train_env(cfg: DictConfig) -> EnvBase:
+    env = PandaEnv(cfg.env.task, num_worlds=cfg.scale.num_worlds, seed=cfg.seed)
+    if not cfg.preplay.enabled:
+        return env
+    preplay = PrePlay(
+        load_demonstration(cfg.preplay.demo, cfg.env.task),
+        num_worlds=cfg.scale.num_worlds,
+        episode_steps=env.task.max_episode_steps,
+        share=cfg.preplay.share,
+        noise=NoiseRanges(sigma=tuple(cfg.preplay.noise.sigma), theta=tuple(cfg.preplay.noise.theta)),
+        seed=cfg.seed,
+    )
+    transformed = TransformedEnv(env, preplay)
+    transformed.task = env.task
+    return transformed
+
+
+def make_eval_env(cfg: DictConfig) -> PandaEnv:
+    # A seed stream apart from training's, so evaluation episodes are not training episodes.
+    return PandaEnv(cfg.env.task, num_worlds=cfg.scale.eval_episodes, seed=cfg.seed + 10_000)
+
+
+def make_loss(cfg: DictConfig, agent: Agent, env: EnvBase):
+    """Loss module, target updater and one optimiser over actor and critic."""
+    algo = cfg.algo
+    if algo.name == "ddpg":
+        loss = DDPGHERLoss(agent.actor, agent.critic, gamma=algo.gamma, action_l2=algo.action_l2,
+                           clip_target=algo.clip_target)
+        actor_params, critic_params = loss.actor_network_params, loss.value_network_params
+    else:
+        loss = TD3Loss(agent.actor, agent.critic, action_spec=env.full_action_spec_unbatched["action"],
+                       num_qvalue_nets=2, policy_noise=algo.policy_noise, noise_clip=algo.noise_clip)
+        loss.make_value_estimator(ValueEstimators.TD0, gamma=algo.gamma)
+        actor_params, critic_params = loss.actor_network_params, loss.qvalue_network_params
+    optimizer = torch.optim.Adam(
+        [
+            {"params": list(actor_params.values(True, True)), "lr": algo.lr_actor},
+            {"params": list(critic_params.values(True, True)), "lr": algo.lr_critic},
+        ]
+    )
+    return loss, SoftUpdate(loss, tau=algo.tau), optimizer
+
+
+def make_buffer(cfg: DictConfig, env: EnvBase):
+    return make_replay_buffer(
+        env.task.compute_reward,
+        max_agent_episodes=cfg.buffer.max_agent_episodes,
+        max_demo_episodes=cfg.buffer.max_demo_episodes,
+        batch_size=cfg.scale.batch_size,
+        demo_share=cfg.demo.share,
+        her=cfg.buffer.her,
+        her_k=cfg.buffer.her_k,
+        seed=cfg.seed,
+    )
+
+
+def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:
+    """One batch = one fixed-length episode in every world."""
+    episode = env.task.max_episode_steps
+    return Collector(
+        env,
+        policy,
+        frames_per_batch=cfg.scale.num_worlds * episode,
+        total_frames=-1,
+        policy_device=cfg.device,
+        env_device="cpu",
+        storing_device="cpu",
+    )

@@ -1,0 +1,33 @@
+"""Actor and critic: MLPs over normalised observation and goal (3 x 256, ReLU by default)."""
+
+from __future__ import annotations
+
+import torch
+from tensordict.nn import TensorDictModule
+from torch import nn
+from torchrl.modules import MLP, ValueOperator
+
+ACTOR_IN_KEYS = ["observation_norm", "goal_norm"]
+
+
+class _Concat(nn.Module):
+    def __init__(self, net: nn.Module, squash: bool):
+        super().__init__()
+        self.net = net
+        self.squash = squash
+
+    def forward(self, *inputs: torch.Tensor) -> torch.Tensor:
+        out = self.net(torch.cat(inputs, dim=-1))
+        return torch.tanh(out) if self.squash else out
+
+
+def make_actor(obs_dim: int, goal_dim: int, action_dim: int, hidden: tuple[int, ...] = (256, 256, 256)) -> TensorDictModule:
+    """Deterministic policy ``a = tanh(MLP([obs, goal]))``, writing ``action``."""
+    mlp = MLP(in_features=obs_dim + goal_dim, out_features=action_dim, num_cells=list(hidden), activation_class=nn.ReLU)
+    return TensorDictModule(_Concat(mlp, squash=True), in_keys=ACTOR_IN_KEYS, out_keys=["action"])
+
+
+def make_critic(obs_dim: int, goal_dim: int, action_dim: int, hidden: tuple[int, ...] = (256, 256, 256)) -> ValueOperator:
+    """``Q(obs, goal, action)``, writing ``state_action_value``."""
+    mlp = MLP(in_features=obs_dim + goal_dim + action_dim, out_features=1, num_cells=list(hidden), activation_class=nn.ReLU)
+    return ValueOperator(_Concat(mlp, squash=False), in_keys=[*ACTOR_IN_KEYS, "action"])

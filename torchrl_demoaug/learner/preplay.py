@@ -1,0 +1,88 @@
+"""Pre-play (the paper's "demonstration based pre-play") as a TorchRL transform.
+
+At every reset, each world of the batch starts a pre-play episode with
+probability ``share``: it draws ``n ~ U{0, ..., T-1}`` and, for its first
+``n`` steps, the env executes the action of a demonstration-like trajectory
+generated for THIS episode's own block starts and goals (rescaled demo + OU
+noise + P tracking); then the policy acts. The executed action replaces the
+policy's in the collected data, and ``("next", "preplay")`` marks the steps
+that were driven by the demonstration.
+
+Starts and goals are read from the reset tensordict (``achieved_goal`` is
+where the blocks are, ``desired_goal`` where they must go), so the same
+transform works on the simulated and on the hardware env.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from tensordict import TensorDictBase
+from torchrl.data import Categorical, Composite
+from torchrl.envs import Transform
+
+from torchrl_demoaug.demos.augment import DemoFollower
+from torchrl_demoaug.demos.format import Demonstration
+from torchrl_demoaug.demos.noise import NoiseRanges
+
+
+class PrePlay(Transform):
+    def __init__(
+        self,
+        demo: Demonstration,
+        num_worlds: int,
+        episode_steps: int,
+        share: float = 0.5,
+        noise: NoiseRanges | None = None,
+        seed: int | None = None,
+    ):
+        super().__init__(in_keys=[], out_keys=["preplay"])
+        if not 0.0 <= share <= 1.0:
+            raise ValueError(f"pre-play share must be in [0, 1], got {share}")
+        self.share = share
+        self.episode_steps = episode_steps
+        self.rng = np.random.default_rng(seed)
+        self.follower = DemoFollower(demo, num_worlds, episode_steps, noise or NoiseRanges(), self.rng)
+        self.n_objects = demo.object_starts.shape[0]
+        self.preplay_steps = np.zeros(num_worlds, dtype=np.int64)  # n of each world's episode (0: none)
+        self.elapsed = np.zeros(num_worlds, dtype=np.int64)
+        self._driven = np.zeros(num_worlds, dtype=bool)
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        n = len(self.elapsed)
+        mask = None
+        if tensordict is not None and "_reset" in tensordict.keys():
+            mask = tensordict.get("_reset").reshape(-1).cpu().numpy()
+        worlds = np.arange(n) if mask is None else np.flatnonzero(mask)
+        starts = tensordict_reset.get("achieved_goal").cpu().numpy().reshape(n, self.n_objects, 3)
+        goals = tensordict_reset.get("desired_goal").cpu().numpy().reshape(n, self.n_objects, 3)
+        self.follower.reset(mask, starts.astype(np.float64), goals.astype(np.float64))
+        active = self.rng.random(len(worlds)) < self.share
+        self.preplay_steps[worlds] = np.where(active, self.rng.integers(0, self.episode_steps, len(worlds)), 0)
+        self.elapsed[worlds] = 0
+        tensordict_reset.set("preplay", torch.zeros(n, 1, dtype=torch.bool, device=tensordict_reset.device))
+        return tensordict_reset
+
+    def _inv_call(self, tensordict: TensorDictBase) -> TensorDictBase:
+        self._driven = self.elapsed < self.preplay_steps
+        if self._driven.any():
+            observation = tensordict.get("observation").cpu().numpy().astype(np.float64)
+            scripted = self.follower.act(observation, self.elapsed)
+            action = tensordict.get("action")
+            driven = torch.as_tensor(self._driven, device=action.device)
+            # In place: the env works on a shallow copy of the collector's tensordict,
+            # so writing into the action tensor itself is what stores the executed action.
+            action[driven] = torch.as_tensor(scripted, dtype=action.dtype, device=action.device)[driven]
+        self.elapsed += 1
+        return tensordict
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        driven = torch.as_tensor(self._driven, device=next_tensordict.device).reshape(-1, 1)
+        next_tensordict.set("preplay", driven)
+        return next_tensordict
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        observation_spec["preplay"] = Categorical(
+            2, shape=(*observation_spec.shape, 1), dtype=torch.bool, device=observation_spec.device
+        )
+        return observation_spec
