@@ -10,8 +10,8 @@ from torchrl_demoaug.envs import PandaEnv, TaskSimulation, make_env
 from torchrl_demoaug.envs.gym_env import GYM_IDS
 from torchrl_demoaug.tasks import make_task
 
-TASKS = ["push", "pick_and_place", "stack"]
-DIMS = {"push": (19, 3), "pick_and_place": (19, 3), "stack": (31, 6)}
+TASKS = ["reach", "push", "pick_and_place", "stack"]
+DIMS = {"reach": (7, 3), "push": (19, 3), "pick_and_place": (19, 3), "stack": (31, 6)}
 
 
 @pytest.mark.parametrize("task", TASKS)
@@ -34,7 +34,7 @@ def _random_rollout(task, seed, steps=30, num_worlds=3, num_threads=None):
     for _ in range(steps):
         td["action"] = torch.rand(num_worlds, 4, generator=actions) * 2 - 1
         td = env.step(td)
-        out.append(td["next", "observation"].clone())
+        out.append(torch.cat([td["next", "observation"], td["next", "desired_goal"]], -1))
         td = td["next"]
     env.close()
     return torch.stack(out)

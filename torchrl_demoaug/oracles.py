@@ -95,6 +95,8 @@ def _staging_point(block: np.ndarray, avoid: np.ndarray, clearance: float = 0.09
 
 def plan(task_name: str, blocks: np.ndarray, goals: np.ndarray) -> list:
     """The phases that solve one episode, from its initial blocks and goals ([n_obj, 3])."""
+    if task_name == "reach":
+        return [Move(lambda b, ee: goals[0], OPEN, tolerance=0.005, max_steps=50)]
     if task_name == "push":
         return transport(0, _fixed(goals[0]), release=True)
     if task_name == "pick_and_place":

@@ -55,7 +55,8 @@ def _commanded_width(measured: np.ndarray, action: np.ndarray | None) -> np.ndar
     """The width target of each frame (the last frame keeps the last command); the measured width without actions."""
     if action is None:
         return measured
-    target = np.clip(measured[:-1] + np.clip(action[:, 3], -1.0, 1.0) * Panda.gripper_step, 0.0, MAX_GRIPPER_WIDTH)
+    command = np.clip(action[:, 3].astype(np.float64), -1.0, 1.0)
+    target = np.clip(measured[:-1] + command * Panda.gripper_step, 0.0, MAX_GRIPPER_WIDTH)
     return np.append(target, target[-1])
 
 

@@ -49,18 +49,17 @@ class TaskSimulation:
     def __init__(self, task: Task, num_worlds: int = 1, seed: int | None = None, num_threads: int | None = None):
         self.task = task
         self.num_worlds = num_worlds
-        model = build_model(task.objects)
+        model = build_model(task.objects, task.targets)
         self.model = model
         self.worlds = BatchedWorlds(model, num_worlds, EE_SITE, N_SUBSTEPS, num_threads)
         self.robot = Panda(model)
         self.obj_qpos_adr = np.array([model.joint(f"{o.name}/joint").qposadr[0] for o in task.objects])
         self.obj_dof_adr = np.array([model.joint(f"{o.name}/joint").dofadr[0] for o in task.objects])
-        self.target_mocap_ids = np.array([model.body(f"{o.name}_target/marker").mocapid[0] for o in task.objects])
-        n_obj = len(task.objects)
-        self.obs_dim = ROBOT_OBS_DIM + OBJECT_OBS_DIM * n_obj
-        self.goal_dim = 3 * n_obj
+        self.target_mocap_ids = np.array([model.body(f"{t.name}_target/marker").mocapid[0] for t in task.targets])
+        self.obs_dim = ROBOT_OBS_DIM + OBJECT_OBS_DIM * len(task.objects)
+        self.goal_dim = task.goal_dim
         self.action_dim = ACTION_DIM
-        self.goals = np.zeros((num_worlds, n_obj, 3))
+        self.goals = np.zeros((num_worlds, len(task.targets), 3))
         self.elapsed_steps = np.zeros(num_worlds, dtype=np.int64)
         self._ctrl = np.zeros((num_worlds, model.nu))
         self._template_qpos = model.qpos0.copy()
@@ -84,7 +83,8 @@ class TaskSimulation:
         return self.observe()
 
     def reset_world(self, i: int, object_starts: np.ndarray, goals: np.ndarray) -> None:
-        """Start world ``i`` with the robot in its neutral pose and the blocks and goals given ([n_obj, 3])."""
+        """Start world ``i`` with the robot in its neutral pose, blocks at ``object_starts [n_obj, 3]``
+        and goals ``[n_targets, 3]``."""
         qpos = self._template_qpos.copy()
         for k, adr in enumerate(self.obj_qpos_adr):
             qpos[adr : adr + 3] = object_starts[k]
@@ -125,6 +125,8 @@ class TaskSimulation:
     def object_positions(self) -> np.ndarray:
         """Block positions ``[N, n_obj, 3]``."""
         qpos = self.worlds.qpos
+        if not len(self.obj_qpos_adr):
+            return np.zeros((self.num_worlds, 0, 3))
         return np.stack([qpos[:, a : a + 3] for a in self.obj_qpos_adr], axis=1)
 
     def observe(self) -> Observation:
@@ -136,7 +138,9 @@ class TaskSimulation:
             # MuJoCo's free-joint angular velocity is in the body frame; report it in the world frame.
             ang_world = rotate_by_quat(quat, w.qvel[:, va + 3 : va + 6])
             parts += [positions[:, k], quat_to_euler(quat), w.qvel[:, va : va + 3], ang_world]
-        achieved = positions.reshape(self.num_worlds, -1).astype(np.float32)
+        achieved = (w.site_pos if self.task.achieved_is_end_effector else positions.reshape(self.num_worlds, -1)).astype(
+            np.float32
+        )
         desired = self.goals.reshape(self.num_worlds, -1).astype(np.float32)
         return Observation(
             observation=np.concatenate(parts, axis=1).astype(np.float32),

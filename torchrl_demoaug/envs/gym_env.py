@@ -16,6 +16,7 @@ from torchrl_demoaug.envs.core import Observation, TaskSimulation
 from torchrl_demoaug.tasks import make_task
 
 GYM_IDS = {
+    "reach": "torchrl_demoaug/PandaReach-v0",
     "push": "torchrl_demoaug/PandaPush-v0",
     "pick_and_place": "torchrl_demoaug/PandaPickAndPlace-v0",
     "stack": "torchrl_demoaug/PandaStack-v0",

@@ -21,7 +21,8 @@ An episode:
   control period later the state and a camera frame are read.
 - the episode ends (``done`` and ``truncated``, the robot holding) at the
   task's episode length, on a robot error, when a block has not been seen for
-  more than ``max_frames_unseen`` frames, or on Ctrl-C.
+  more than ``max_frames_unseen`` frames in which it should have been (it was
+  in view, or near the hand), or on Ctrl-C.
 
 The env "parks" (a reset moves nothing and the next step is done at once)
 after ``max_episodes`` episodes, on Ctrl-C, when the operator declines, and
@@ -41,6 +42,7 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.envs import EnvBase
 
+from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.envs.torchrl_env import PandaEnv
 from torchrl_demoaug.hardware.camera import CameraSource, Frame
 from torchrl_demoaug.hardware.goals import FixedGoals, GoalTag
@@ -54,13 +56,24 @@ from torchrl_demoaug.perception.block_tracker import BlockTracker
 from torchrl_demoaug.perception.calibration import CameraCalibration
 from torchrl_demoaug.perception.cube_tags import TagLayout
 from torchrl_demoaug.perception.detection import TagDetection, TagDetector
-from torchrl_demoaug.perception.transforms import translation_only
+from torchrl_demoaug.perception.transforms import make_transform, translation_only
+from torchrl_demoaug.perception.visibility import box_fully_visible
 from torchrl_demoaug.robot import MAX_GRIPPER_WIDTH, Panda
 from torchrl_demoaug.tasks import Task, make_task
 
 TIME_LIMIT = "time limit"
 GRIPPER_OPEN_TOLERANCE = 0.005  # metres short of the open width that still counts as open
 SAME_WAYPOINT = 0.002  # metres: reset way-points closer than this are merged
+NEAR_HAND = 0.1  # metres: a block this close to the end effector may be moved by it
+
+
+def sim_start_ee_position(task: Task) -> np.ndarray:
+    """Where the sim's episodes start the end effector (world frame): the hardware env's default start."""
+    sim = TaskSimulation(task, num_worlds=1, seed=0)
+    try:
+        return sim.worlds.site_pos[0].copy()
+    finally:
+        sim.close()
 
 
 @dataclass(frozen=True)
@@ -165,12 +178,28 @@ class FrankaHardwareEnv(EnvBase):
         world_from_camera = self.calibration.world_from_camera(self.world_from_base @ state.base_from_ee)
         detections = self.detector.detect(frame.rgb)
         measurements = measure_blocks(detections, world_from_camera, self.layout)
-        self.tracker.update(measurements, frame.timestamp)
+        self.tracker.update(measurements, frame.timestamp, self._expected_in_frame(state, world_from_camera))
         if self.goal_source.tag_id is not None:
             goal_tag = measure_tag(detections, world_from_camera, self.goal_source.tag_id)
             if goal_tag is not None:
                 self._goal_tag_pose = goal_tag
         return frame, detections, measurements
+
+    def _expected_in_frame(self, state: RobotState, world_from_camera: np.ndarray) -> np.ndarray:
+        """Blocks a frame should show: inside the image where last seen, or near the hand (which may move them).
+
+        A block out of view and out of reach cannot have moved, so not seeing
+        it is no reason to stop; one the hand may be pushing or carrying is.
+        """
+        ee = self._ee_world(state)
+        expected = np.ones(self.tracker.n_blocks, dtype=bool)
+        for k, block in enumerate(self.tracker.blocks):
+            if block is None:
+                continue
+            pose = make_transform(block.rotation, block.position)
+            in_view = box_fully_visible(pose, self.layout.half_size, world_from_camera, self.calibration.intrinsics)
+            expected[k] = in_view or np.linalg.norm(block.position - ee) < NEAR_HAND
+        return expected
 
     def _scene_problem(self) -> str | None:
         missing = [k for k, block in enumerate(self.tracker.blocks) if block is None]

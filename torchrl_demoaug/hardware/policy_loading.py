@@ -1,14 +1,16 @@
 """Turn a policy file into the callable a TorchRL Collector runs: ``load_policy(path)``.
 
 This is the one seam between the learner's checkpoints and the robot.
-Accepted today:
+Accepted today, told apart by the file's contents:
 
-- a TorchScript module (``torch.jit.save``) called as
+- a ``torch.export`` program (``torch.export.save``, the format torch
+  recommends; TorchScript is deprecated) or a TorchScript module
+  (``torch.jit.save``), either called as
   ``module(observation, desired_goal) -> action``; it is wrapped in a
   ``TensorDictModule`` reading ``in_keys`` and writing ``"action"``;
 - a whole module saved with ``torch.save(module)``: a ``TensorDictModuleBase``
-  is used as it is, a plain ``nn.Module`` is wrapped like a TorchScript one.
-  Unpickling runs code from the file: load only checkpoints you made.
+  is used as it is, a plain ``nn.Module`` is wrapped as above. Unpickling
+  runs code from the file: load only checkpoints you made.
 
 A learner checkpoint (a dict of state dicts and a config) is recognised and
 refused with a clear message until the learner's format is wired in here.
@@ -26,11 +28,16 @@ from tensordict.nn import TensorDictModule, TensorDictModuleBase
 DEFAULT_IN_KEYS = ("observation", "desired_goal")
 
 
-def _is_torchscript(path: str | os.PathLike) -> bool:
-    if not zipfile.is_zipfile(path):
-        return False
-    with zipfile.ZipFile(path) as archive:
-        return any(name.endswith("constants.pkl") for name in archive.namelist())
+def _archive_kind(path: str) -> str:
+    """"export", "torchscript" or "pickle": what wrote the file (all three are zip archives, with different entries)."""
+    if zipfile.is_zipfile(path):
+        with zipfile.ZipFile(path) as archive:
+            names = archive.namelist()
+        if any(name.endswith("/archive_format") for name in names):
+            return "export"
+        if any(name.endswith("/constants.pkl") for name in names):
+            return "torchscript"
+    return "pickle"
 
 
 def load_policy(
@@ -38,14 +45,19 @@ def load_policy(
 ) -> TensorDictModuleBase:
     """A policy for the Collector from the file at ``path`` (see the module docstring for what it may hold)."""
     path = os.fspath(path)
-    if _is_torchscript(path):
+    kind = _archive_kind(path)
+    if kind == "export":
+        module = torch.export.load(path).module().to(device)
+    elif kind == "torchscript":
         module = torch.jit.load(path, map_location=device)
     else:
         module = torch.load(path, map_location=device, weights_only=False)
     if isinstance(module, TensorDictModuleBase):
         return module.eval()
     if isinstance(module, torch.nn.Module):
-        return TensorDictModule(module.eval(), in_keys=list(in_keys), out_keys=["action"])
+        # An exported program's module has no train/eval switch (it is frozen); the others do.
+        module = module if kind == "export" else module.eval()
+        return TensorDictModule(module, in_keys=list(in_keys), out_keys=["action"])
     if isinstance(module, dict):
         raise ValueError(
             f"{path} holds a checkpoint dict (keys {sorted(module)}), not a module: the learner's checkpoint "

@@ -19,7 +19,7 @@ One folder per episode under the recorder's directory:
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -51,7 +51,6 @@ class EpisodeSummary:
     stop_reason: str  # "time limit" for a complete episode
     object_starts: list
     goals: list
-    extra: dict = field(default_factory=dict)
 
 
 class EpisodeRecorder:

@@ -5,8 +5,8 @@ is the weight of a new measurement: 1 keeps the raw measurement), and its
 linear and angular velocities are finite differences of the smoothed pose
 over the frames' own timestamps, smoothed the same way. A block that is not
 seen keeps its last pose with zero velocity (a block nobody touches stays
-put) and its unseen-frame count grows; the hardware env ends the episode when
-that count passes its limit.
+put) and, if it should have been seen, its unseen-frame count grows; the
+hardware env ends the episode when that count passes its limit.
 """
 
 from __future__ import annotations
@@ -63,12 +63,16 @@ class BlockTracker:
             if block is not None:
                 block.frames_unseen = 0
 
-    def update(self, measurements: dict[int, BlockMeasurement], timestamp: float) -> None:
+    def update(
+        self, measurements: dict[int, BlockMeasurement], timestamp: float, expected: np.ndarray | None = None
+    ) -> None:
+        """Take one frame's measurements. ``expected[k]`` False: block k could not have been seen in this
+        frame (out of the image, say), so missing it does not count as unseen; None: every block counts."""
         for k in range(self.n_blocks):
             measurement = measurements.get(k)
             block = self.blocks[k]
             if measurement is None:
-                if block is not None:
+                if block is not None and (expected is None or expected[k]):
                     block.frames_unseen += 1
                     block.linear_velocity = np.zeros(3)
                     block.angular_velocity = np.zeros(3)

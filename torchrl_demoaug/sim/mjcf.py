@@ -32,11 +32,11 @@ def _load(file_name: str) -> mujoco.MjSpec:
     return mujoco.MjSpec.from_file(str(path))
 
 
-def build_model(objects: tuple[ObjectSpec, ...]) -> mujoco.MjModel:
-    """Scene + Panda + a cube and a goal marker for each object.
+def build_model(objects: tuple[ObjectSpec, ...], targets: tuple[ObjectSpec, ...]) -> mujoco.MjModel:
+    """Scene + Panda + a cube for each object and a goal marker for each target.
 
     Element names: ``panda/<name>`` for the robot, ``<object>/joint`` and
-    ``<object>/geom`` for a cube, ``<object>_target/marker`` for its goal.
+    ``<object>/geom`` for a cube, ``<target>_target/marker`` for a goal.
     """
     scene = _load("scene.xml")
     scene.attach(_load("panda.xml"), prefix=ROBOT_PREFIX, frame=scene.frame("robot_base"))
@@ -45,7 +45,8 @@ def build_model(objects: tuple[ObjectSpec, ...]) -> mujoco.MjModel:
         cube.geom("geom").mass = obj.mass
         cube.geom("geom").rgba = obj.rgba
         scene.attach(cube, prefix=f"{obj.name}/", frame=scene.worldbody.add_frame())
+    for target in targets:
         marker = _load("goal_marker.xml")
-        marker.geom("geom").rgba = (*obj.rgba[:3], 0.3)
-        scene.attach(marker, prefix=f"{obj.name}_target/", frame=scene.worldbody.add_frame())
+        marker.geom("geom").rgba = (*target.rgba[:3], 0.3)
+        scene.attach(marker, prefix=f"{target.name}_target/", frame=scene.worldbody.add_frame())
     return scene.compile()

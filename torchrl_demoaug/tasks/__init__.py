@@ -1,11 +1,12 @@
-"""The three tasks of the paper, by name."""
+"""The tasks by name: the paper's three, and Reach for quick learning checks."""
 
 from torchrl_demoaug.tasks.base import Task
 from torchrl_demoaug.tasks.pick_and_place import PickAndPlace
 from torchrl_demoaug.tasks.push import Push
+from torchrl_demoaug.tasks.reach import Reach
 from torchrl_demoaug.tasks.stack import Stack
 
-TASKS: dict[str, type[Task]] = {"push": Push, "pick_and_place": PickAndPlace, "stack": Stack}
+TASKS: dict[str, type[Task]] = {"reach": Reach, "push": Push, "pick_and_place": PickAndPlace, "stack": Stack}
 
 
 def make_task(name: str) -> Task:
@@ -15,4 +16,4 @@ def make_task(name: str) -> Task:
         raise ValueError(f"unknown task {name!r}; known tasks: {', '.join(sorted(TASKS))}") from None
 
 
-__all__ = ["TASKS", "Task", "Push", "PickAndPlace", "Stack", "make_task"]
+__all__ = ["TASKS", "Task", "Reach", "Push", "PickAndPlace", "Stack", "make_task"]

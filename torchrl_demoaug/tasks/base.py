@@ -33,17 +33,25 @@ class Task:
     max_episode_steps: int
     distance_threshold: float
 
+    # The achieved goal is where the blocks are; Reach overrides it to be the end effector.
+    achieved_is_end_effector = False
+
+    @property
+    def targets(self) -> tuple[ObjectSpec, ...]:
+        """One goal marker per goal: by default one per block."""
+        return self.objects
+
     @property
     def goal_dim(self) -> int:
-        return 3 * len(self.objects)
+        return 3 * len(self.targets)
 
     def sample(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-        """Draw ``(object_starts [n_obj, 3], goals [n_obj, 3])`` for one episode."""
+        """Draw ``(object_starts [n_obj, 3], goals [n_targets, 3])`` for one episode."""
         raise NotImplementedError
 
     def object_distances(self, achieved_goal, desired_goal):
-        """Distance of every block to its own goal: ``[..., n_obj]``."""
-        shape = (*achieved_goal.shape[:-1], len(self.objects), 3)
+        """Distance of every block (or the end effector) to its own goal: ``[..., n_targets]``."""
+        shape = (*achieved_goal.shape[:-1], len(self.targets), 3)
         return _norm_last(achieved_goal.reshape(shape) - desired_goal.reshape(shape))
 
     def is_success(self, achieved_goal, desired_goal):

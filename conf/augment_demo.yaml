@@ -1,0 +1,33 @@
+# python scripts/augment_demo.py task=pick_and_place n_episodes=2000
+# Generates successful demo-like episodes from one demonstration (docs/DEMOS.md)
+# and writes them as a memory-mapped demo buffer plus a preview.
+
+task: pick_and_place
+# A shipped recording (push_pickup, push_drag, pick_and_place, stack), a path to
+# a demonstration file (.jsonl, docs/DEMOS.md), or a path to a VR recording
+# (.txt, imported with demo_style's cut). null: the task's default recording.
+demo: null
+demo_style: null            # VR recordings of push: pickup or drag
+n_episodes: 2000            # successful episodes to keep
+max_attempts: null          # give up after this many attempts (null: never)
+num_worlds: 64              # episodes run in lockstep
+num_threads: null           # physics threads (null: one per core)
+seed: 0
+noise:                      # OU noise, drawn per episode (the authors' ranges)
+  sigma: [0.0, 0.3]
+  theta: [0.1, 0.5]
+  dt: 0.01
+out_dir: outputs/demo_buffers/${task}   # the buffer goes here; the preview beside it
+preview:
+  paths: 20                 # generated paths drawn next to the recorded one (0: no plot)
+  video_episodes: 3         # generated episodes replayed into the video (0: no video)
+  camera: front
+  width: 480
+  height: 360
+  fps: 25
+
+hydra:
+  run:
+    dir: outputs/hydra/augment_demo/${now:%Y-%m-%d_%H-%M-%S}
+  job:
+    chdir: false

@@ -1,0 +1,2 @@
+# panda-gym PandaReach (fingers free): the quickest check that learning works
+task: reach

@@ -1,0 +1,149 @@
+"""Augment one demonstration into a buffer of successful episodes (the paper's eq. 1-4).
+
+    python scripts/augment_demo.py task=pick_and_place n_episodes=2000
+    python scripts/augment_demo.py task=push demo=push_drag noise.sigma=[0,0.1]
+    python scripts/augment_demo.py task=stack demo=path/to/my_demo.jsonl
+
+Writes ``<out_dir>/buffer`` (memory-mapped TensorDict + demo_buffer.json),
+``<out_dir>/preview_paths.png`` (the recorded path beside a sample of
+generated ones) and ``<out_dir>/preview.mp4`` (a few generated episodes
+replayed from their stored actions). Settings: conf/augment_demo.yaml.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering for the video; must precede the mujoco import
+
+import time
+from pathlib import Path
+
+import hydra
+import imageio.v2 as imageio
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from omegaconf import DictConfig
+from tensordict import TensorDict
+from tqdm import tqdm
+
+from torchrl_demoaug.demos.augment import DemoAugmenter, save_demo_buffer
+from torchrl_demoaug.demos.format import Demonstration, load
+from torchrl_demoaug.demos.noise import NoiseRanges
+from torchrl_demoaug.demos.oculus import DEFAULT_DEMO_FOR_TASK, SHIPPED_DEMOS, import_oculus, load_shipped
+from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.tasks import make_task
+
+CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+def load_demo(cfg: DictConfig) -> Demonstration:
+    name = cfg.demo if cfg.demo is not None else DEFAULT_DEMO_FOR_TASK[cfg.task]
+    if name in SHIPPED_DEMOS:
+        demo = load_shipped(name)
+        if demo.task != cfg.task:
+            raise ValueError(f"shipped demo {name!r} is a {demo.task!r} demonstration, not {cfg.task!r}")
+        return demo
+    path = Path(name)
+    if path.suffix == ".txt":
+        return import_oculus(path, cfg.task, cfg.demo_style)
+    return load(path, task=cfg.task)
+
+
+def plot_paths(demo: Demonstration, episodes: TensorDict, n_paths: int, path: Path) -> None:
+    """The recorded path (left) beside ``n_paths`` generated end-effector paths (right), sim frame."""
+    fig = plt.figure(figsize=(12, 5.5))
+    recorded = fig.add_subplot(1, 2, 1, projection="3d")
+    closed = demo.waypoints[:, 3] < 0.04
+    xyz = demo.waypoints[:, :3]
+    recorded.plot(*xyz.T, color="0.4", lw=1)
+    recorded.scatter(*xyz[closed].T, s=4, color="tab:red", label="gripper closed")
+    recorded.scatter(*demo.object_starts.T, marker="s", s=60, color="tab:blue", label="block starts")
+    recorded.scatter(*demo.goals.T, marker="*", s=120, color="tab:green", label="goals")
+    recorded.set_title(f"recorded: {demo.source.get('file', demo.source.get('kind', ''))}")
+    recorded.legend(loc="upper left", fontsize=8)
+
+    generated = fig.add_subplot(1, 2, 2, projection="3d")
+    n_obj = len(demo.object_starts)
+    for k in range(min(n_paths, episodes.batch_size[0])):
+        ee = np.concatenate([episodes["observation"][k, :, :3].numpy(), episodes["next", "observation"][k, -1:, :3].numpy()])
+        (line,) = generated.plot(*ee.T, lw=0.8)
+        starts = episodes["achieved_goal"][k, 0].numpy().reshape(n_obj, 3)
+        goals = episodes["desired_goal"][k, 0].numpy().reshape(n_obj, 3)
+        generated.scatter(*starts.T, marker="s", s=20, color=line.get_color())
+        generated.scatter(*goals.T, marker="*", s=50, color=line.get_color())
+    generated.set_title(f"{min(n_paths, episodes.batch_size[0])} generated episodes (squares: starts, stars: goals)")
+    for ax in (recorded, generated):
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+        ax.set_xlim(-0.2, 0.2)
+        ax.set_ylim(-0.2, 0.2)
+        ax.set_zlim(0.0, 0.25)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_video(task: str, episodes: TensorDict, n_episodes: int, cfg: DictConfig, path: Path) -> None:
+    """Replay the first ``n_episodes`` stored episodes from their stored starts, goals and actions, and film them."""
+    sim = TaskSimulation(make_task(task), num_worlds=1, seed=0)
+    n_obj = len(sim.task.objects)
+    try:
+        with imageio.get_writer(path, fps=cfg.fps, macro_block_size=8) as video:
+            for k in range(min(n_episodes, episodes.batch_size[0])):
+                starts = episodes["achieved_goal"][k, 0].double().numpy().reshape(n_obj, 3)
+                goals = episodes["desired_goal"][k, 0].double().numpy().reshape(n_obj, 3)
+                sim.reset_world(0, starts, goals)
+                video.append_data(sim.render(0, cfg.camera, cfg.width, cfg.height))
+                for action in episodes["action"][k].numpy():
+                    sim.step(action[None])
+                    video.append_data(sim.render(0, cfg.camera, cfg.width, cfg.height))
+    finally:
+        sim.close()
+
+
+@hydra.main(config_path=CONF_DIR, config_name="augment_demo", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    demo = load_demo(cfg)
+    noise = NoiseRanges(tuple(cfg.noise.sigma), tuple(cfg.noise.theta), cfg.noise.dt)
+    sim = TaskSimulation(make_task(cfg.task), num_worlds=cfg.num_worlds, seed=cfg.seed, num_threads=cfg.num_threads)
+    augmenter = DemoAugmenter(sim, demo, noise, seed=cfg.seed)
+    print(f"demo: {demo.source.get('file', demo.source.get('kind'))} ({demo.n_frames} waypoints), task {cfg.task}")
+
+    start = time.perf_counter()
+    with tqdm(total=cfg.n_episodes, unit="episode", desc="successful episodes") as bar:
+
+        def progress(new: int) -> None:
+            bar.update(new)
+            bar.set_postfix(success_share=f"{augmenter.successes / augmenter.attempts:.3f}")
+
+        episodes = augmenter.collect(cfg.n_episodes, cfg.max_attempts, progress)
+    elapsed = time.perf_counter() - start
+    sim.close()
+
+    share = augmenter.successes / augmenter.attempts
+    print(f"succeeded: {augmenter.successes} of {augmenter.attempts} attempts (share {share:.3f})")
+    print(
+        f"speed: {episodes.batch_size[0] / elapsed:.1f} successful episodes/s, "
+        f"{augmenter.attempts / elapsed:.1f} attempts/s, {augmenter.attempts * augmenter.n_steps / elapsed:.0f} env steps/s"
+    )
+    if episodes.batch_size[0] < cfg.n_episodes:
+        print(f"warning: max_attempts reached with {episodes.batch_size[0]} of {cfg.n_episodes} episodes")
+
+    out_dir = Path(cfg.out_dir)
+    buffer = save_demo_buffer(episodes, out_dir / "buffer", augmenter.metadata())
+    print(f"buffer: {buffer} ({episodes.batch_size[0]} episodes x {episodes.batch_size[1]} steps)")
+    if cfg.preview.paths > 0:
+        plot_paths(demo, episodes, cfg.preview.paths, out_dir / "preview_paths.png")
+        print(f"preview: {out_dir / 'preview_paths.png'}")
+    if cfg.preview.video_episodes > 0:
+        write_video(cfg.task, episodes, cfg.preview.video_episodes, cfg.preview, out_dir / "preview.mp4")
+        print(f"video: {out_dir / 'preview.mp4'}")
+
+
+if __name__ == "__main__":
+    main()

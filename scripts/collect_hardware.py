@@ -1,0 +1,240 @@
+"""Run a policy on the Franka, or on a digital twin of it, through the Collector used in training.
+
+Every step (observations, actions, the targets actually sent, tag detections,
+camera frames at a low rate) is recorded to TensorDicts under the run's
+output folder, and success is reported per episode. The same script records
+a teleoperated demonstration in the project's demo format (mode=teleop), or
+calibrates the wrist camera (mode=calibrate). Examples (docs/HARDWARE.md):
+
+    python scripts/collect_hardware.py hardware=real hardware.calibration_file=cal.json policy.path=policy.pt
+    python scripts/collect_hardware.py hardware=franky_sim policy.path=policy.pt episodes=2
+    python scripts/collect_hardware.py hardware=real mode=teleop task=pick_and_place
+    python scripts/collect_hardware.py hardware=real mode=calibrate
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco loads: the twins render offscreen
+
+import json  # noqa: E402
+from contextlib import ExitStack  # noqa: E402
+from dataclasses import dataclass  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import hydra  # noqa: E402
+import numpy as np  # noqa: E402
+from hydra.utils import instantiate  # noqa: E402
+from omegaconf import DictConfig, OmegaConf  # noqa: E402
+from torchrl.collectors import Collector  # noqa: E402
+from torchrl.envs.utils import ExplorationType  # noqa: E402
+
+from torchrl_demoaug.hardware.calibration_procedure import calibrate_hand_eye, viewpoints_above  # noqa: E402
+from torchrl_demoaug.hardware.camera import CameraSource  # noqa: E402
+from torchrl_demoaug.hardware.env import FrankaHardwareEnv, HardwareEnvConfig, sim_start_ee_position  # noqa: E402
+from torchrl_demoaug.hardware.goals import FixedGoals, GoalTag  # noqa: E402
+from torchrl_demoaug.hardware.interrupt import OperatorInterrupt  # noqa: E402
+from torchrl_demoaug.hardware.operator import ConsoleOperator, Operator  # noqa: E402
+from torchrl_demoaug.hardware.policy_loading import load_policy  # noqa: E402
+from torchrl_demoaug.hardware.recording import EpisodeRecorder  # noqa: E402
+from torchrl_demoaug.hardware.robot_driver import RobotDriver  # noqa: E402
+from torchrl_demoaug.hardware.safety import SafetyLimits  # noqa: E402
+from torchrl_demoaug.hardware.tag_scene import tag_lying_on_table  # noqa: E402
+from torchrl_demoaug.perception.calibration import CameraCalibration  # noqa: E402
+from torchrl_demoaug.perception.cube_tags import TagLayout  # noqa: E402
+from torchrl_demoaug.perception.transforms import invert_transform, rotation_angle  # noqa: E402
+from torchrl_demoaug.tasks import Task, make_task  # noqa: E402
+
+
+@dataclass
+class Rig:
+    """What stands at the other end of the env: a robot, a wrist camera, its calibration, a person."""
+
+    driver: RobotDriver
+    camera: CameraSource
+    calibration: CameraCalibration | None  # None: not calibrated yet (mode=calibrate makes one)
+    operator: Operator
+    true_calibration: CameraCalibration | None = None  # a twin's ground truth, to check a calibration against
+
+
+def _layout(cfg: DictConfig, task: Task) -> TagLayout:
+    goal_tag = cfg.goal.tag_id if cfg.goal.fixed is None else None
+    return TagLayout.default(
+        len(task.objects), goal_tag_id=goal_tag, tag_size=cfg.tags.tag_size, goal_tag_size=cfg.goal.tag_size
+    )
+
+
+def _calibration_tag_pose(cfg: DictConfig) -> np.ndarray:
+    where = cfg.calibration.tag_on_table
+    return tag_lying_on_table(where.x, where.y, where.yaw)
+
+
+def open_rig(cfg: DictConfig, task: Task, stack: ExitStack) -> Rig:
+    """The robot and camera that ``cfg.hardware`` names, closed when ``stack`` unwinds."""
+    hardware = cfg.hardware
+    start = sim_start_ee_position(task) if cfg.env.start_ee_position is None else np.array(cfg.env.start_ee_position)
+    survey = start + np.array([0.0, 0.0, cfg.env.survey_lift or 0.0])
+    if hardware.kind == "real":
+        from torchrl_demoaug.hardware.franky_driver import FrankyDriver
+        from torchrl_demoaug.hardware.realsense_camera import RealSenseCamera
+
+        driver = FrankyDriver(
+            hardware.robot_ip,
+            relative_dynamics_factor=hardware.relative_dynamics_factor,
+            realtime=hardware.realtime,
+            grasp_force=hardware.grasp_force,
+        )
+        stack.callback(driver.close)
+        camera = RealSenseCamera(hardware.camera.width, hardware.camera.height, hardware.camera.fps, hardware.camera.serial)
+        stack.callback(camera.close)
+        calibration = CameraCalibration.load(hardware.calibration_file) if hardware.calibration_file else None
+        return Rig(driver, camera, calibration, ConsoleOperator())
+    if hardware.kind == "franky_sim":
+        from torchrl_demoaug.hardware.franky_driver import FrankyDriver
+        from torchrl_demoaug.hardware.franky_sim_server import FrankySimServer
+        from torchrl_demoaug.hardware.twins import FrankySimTwin
+
+        server = stack.enter_context(FrankySimServer(hardware.hostname))
+        driver = FrankyDriver(server.hostname, relative_dynamics_factor=hardware.relative_dynamics_factor)
+        stack.callback(driver.close)
+        calibration_tag = (cfg.calibration.tag_id, cfg.calibration.tag_size, _calibration_tag_pose(cfg))
+        twin = FrankySimTwin(
+            task,
+            driver,
+            survey,
+            base_in_world=tuple(cfg.env.base_in_world),
+            goal_tag_id=_layout(cfg, task).goal_tag_id,
+            seed=hardware.seed,
+            calibration_tag=calibration_tag if cfg.mode == "calibrate" else None,
+        )
+        stack.callback(twin.close)
+        return Rig(driver, twin.camera, twin.calibration, twin.operator, true_calibration=twin.calibration)
+    if hardware.kind == "mujoco":
+        from torchrl_demoaug.hardware.twins import MujocoTwin
+
+        twin = MujocoTwin(task, survey, goal_tag_id=_layout(cfg, task).goal_tag_id, seed=hardware.seed)
+        stack.callback(twin.close)
+        return Rig(twin.driver, twin.camera, twin.calibration, twin.operator, true_calibration=twin.calibration)
+    raise ValueError(f"unknown hardware kind {hardware.kind!r}: real, franky_sim or mujoco")
+
+
+def make_env(cfg: DictConfig, task: Task, rig: Rig, interrupt: OperatorInterrupt, max_steps: int | None) -> FrankaHardwareEnv:
+    if rig.calibration is None:
+        raise ValueError("no camera calibration: run mode=calibrate and set hardware.calibration_file")
+    layout = _layout(cfg, task)
+    if cfg.goal.fixed is not None:
+        goals = FixedGoals(task, OmegaConf.to_container(cfg.goal.fixed))
+    else:
+        goals = GoalTag(task, cfg.goal.tag_id, layout.half_size, lift=cfg.goal.lift)
+    config = HardwareEnvConfig(
+        control_period=cfg.env.control_period,
+        max_episode_steps=max_steps,
+        base_in_world=tuple(cfg.env.base_in_world),
+        start_ee_position=None if cfg.env.start_ee_position is None else tuple(cfg.env.start_ee_position),
+        survey_lift=cfg.env.survey_lift,
+        reset_attempts=cfg.env.reset_attempts,
+        max_episodes=cfg.episodes if cfg.mode == "evaluate" else 1,
+        pose_smoothing=cfg.env.pose_smoothing,
+        velocity_smoothing=cfg.env.velocity_smoothing,
+        safety=SafetyLimits(**OmegaConf.to_container(cfg.safety)),
+    )
+    recorder = EpisodeRecorder(Path(cfg.output_dir) / "episodes", len(task.objects), cfg.recording.image_every)
+    return FrankaHardwareEnv(
+        task, rig.driver, rig.camera, rig.calibration, goals, rig.operator, layout, config, recorder, interrupt
+    )
+
+
+def make_policy(cfg: DictConfig):
+    if cfg.policy.path is not None:
+        return load_policy(cfg.policy.path, in_keys=list(cfg.policy.in_keys))
+    if cfg.policy.factory is not None:
+        return instantiate(cfg.policy.factory)
+    raise ValueError("give policy.path (a saved policy module) or policy.factory (a Hydra _target_)")
+
+
+def evaluate(env: FrankaHardwareEnv, policy, episodes: int) -> dict:
+    collector = Collector(
+        env,
+        policy,
+        frames_per_batch=env.max_episode_steps,
+        total_frames=-1,
+        exploration_type=ExplorationType.DETERMINISTIC,
+        auto_register_policy_transforms=False,  # the policy needs nothing but the env's own keys
+    )
+    try:
+        for _ in collector:
+            # The env parks after the last episode (or on a stop), so the Collector's
+            # automatic reset after it moves nothing.
+            if env.parked:
+                break
+    finally:
+        collector.shutdown()
+    summaries = env.recorder.summaries
+    report = {
+        "episodes": [s.__dict__ for s in summaries],
+        "success_rate": float(np.mean([s.success for s in summaries])) if summaries else float("nan"),
+        "stopped_because": env.park_reason,
+    }
+    for s in summaries:
+        print(f"episode {s.index}: {'success' if s.success else 'failure'} after {s.steps} steps ({s.stop_reason})")
+    print(f"success rate {report['success_rate']:.2f} over {len(summaries)} episode(s); stopped: {env.park_reason}")
+    return report
+
+
+def teleoperate(cfg: DictConfig, env: FrankaHardwareEnv) -> dict:
+    from torchrl_demoaug.hardware.teleop import KeyboardTeleop, record_demonstration
+
+    path = Path(cfg.output_dir) / cfg.teleop.demo_file
+    with KeyboardTeleop.from_terminal(cfg.teleop.speed) as teleop:
+        demonstration = record_demonstration(env, teleop, path)
+    print(f"demonstration of {demonstration.n_frames} waypoints written to {path}")
+    return {"demonstration": str(path), "waypoints": demonstration.n_frames, "segments": demonstration.segments}
+
+
+def calibrate(cfg: DictConfig, rig: Rig, interrupt: OperatorInterrupt) -> dict:
+    world_from_tag = _calibration_tag_pose(cfg)
+    calibration, result = calibrate_hand_eye(
+        rig.driver,
+        rig.camera,
+        rig.operator,
+        world_from_tag,
+        cfg.calibration.tag_id,
+        cfg.calibration.tag_size,
+        viewpoints_above(world_from_tag),
+        base_in_world=tuple(cfg.env.base_in_world),
+        safety=SafetyLimits(**OmegaConf.to_container(cfg.safety)),
+        interrupt=interrupt,
+        control_period=cfg.env.control_period,
+    )
+    path = calibration.save(Path(cfg.output_dir) / cfg.calibration.file)
+    report = {"calibration": str(path), **calibration.source}
+    if rig.true_calibration is not None:  # a twin: how far from the truth?
+        error = invert_transform(rig.true_calibration.ee_from_camera) @ calibration.ee_from_camera
+        report["error_vs_truth_mm"] = float(1000 * np.linalg.norm(error[:3, 3]))
+        report["error_vs_truth_deg"] = float(np.degrees(rotation_angle(error[:3, :3])))
+    print(json.dumps(report, indent=2))
+    return report
+
+
+@hydra.main(config_path="../conf", config_name="collect_hardware", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    task = make_task(cfg.task)
+    interrupt = OperatorInterrupt()
+    with ExitStack() as stack:
+        rig = open_rig(cfg, task, stack)
+        with interrupt.installed():
+            if cfg.mode == "calibrate":
+                report = calibrate(cfg, rig, interrupt)
+            elif cfg.mode in ("evaluate", "teleop"):
+                max_steps = cfg.teleop.max_steps if cfg.mode == "teleop" else cfg.max_episode_steps
+                env = make_env(cfg, task, rig, interrupt, max_steps)
+                stack.callback(env.close)
+                report = evaluate(env, make_policy(cfg), cfg.episodes) if cfg.mode == "evaluate" else teleoperate(cfg, env)
+            else:
+                raise ValueError(f"unknown mode {cfg.mode!r}: evaluate, teleop or calibrate")
+    (Path(cfg.output_dir) / "report.json").write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,351 @@
+"""The augmentation: eq. 1-3 per segment, bounds, time stretch, OU noise, tracking, generation, storage, conversion."""
+
+import numpy as np
+import pytest
+import torch
+
+from torchrl_demoaug.demos.augment import (
+    GRIPPER_DELAY_STEPS,
+    MAX_SCALE,
+    DemoAugmenter,
+    DemoFollower,
+    axis_maps,
+    generate,
+    load_demo_buffer,
+    rescale,
+    save_demo_buffer,
+    track,
+)
+from torchrl_demoaug.demos.convert import episode_to_demonstration
+from torchrl_demoaug.demos.format import Demonstration
+from torchrl_demoaug.demos.generated import GeneratedSuccesses
+from torchrl_demoaug.demos.noise import NoiseRanges, OUNoise
+from torchrl_demoaug.demos.oculus import load_shipped
+from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.tasks import make_task
+
+RNG = np.random.default_rng(1)
+
+
+def task_draws(task: str, n: int, seed: int = 0):
+    spec, rng = make_task(task), np.random.default_rng(seed)
+    draws = [spec.sample(rng) for _ in range(n)]
+    return np.stack([s for s, _ in draws]), np.stack([g for _, g in draws])
+
+
+# -- eq. 1-3 ------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["push_pickup", "pick_and_place", "stack"])
+def test_maps_send_recorded_start_and_goal_to_new_ones_exactly(name):
+    demo = load_shipped(name)
+    starts, goals = task_draws(demo.task, 200)
+    a, b = axis_maps(demo, starts, goals)
+    assert np.abs(a).max() <= MAX_SCALE  # the task's draws never need the bound
+    np.testing.assert_allclose(a * demo.object_starts + b, starts, atol=1e-12)
+    np.testing.assert_allclose(a * demo.goals + b, goals, atol=1e-12)
+
+
+def segment_demo(task: str) -> Demonstration:
+    """A demo whose frames 0..F-1 map 1:1 on 20 steps and visit each block's recorded start and goal."""
+    # Recorded spans wide enough that no draw of the task needs the |a| bound.
+    if task == "stack":
+        starts, goals = np.array([[0.1, -0.15, 0.02], [0.1, 0.15, 0.02]]), np.array([[-0.1, 0.0, 0.02], [-0.1, 0.0, 0.06]])
+    else:
+        starts, goals = np.array([[0.1, 0.1, 0.02]]), np.array([[-0.1, -0.1, 0.12]])
+    starts[:, :2] += RNG.uniform(-0.005, 0.005, (len(starts), 2))
+    waypoints = RNG.uniform(-0.2, 0.2, (20, 4))
+    waypoints[3, :3], waypoints[9, :3] = starts[0], goals[0]
+    segments = {"push": {}, "pick_and_place": {"z_start": 6}, "stack": {"switch": 10}}[task]
+    if task == "stack":
+        waypoints[12, :3], waypoints[18, :3] = starts[1], goals[1]
+    return Demonstration(task, waypoints, starts, goals, segments)
+
+
+@pytest.mark.parametrize("task", ["push", "pick_and_place", "stack"])
+def test_rescaled_path_hits_new_start_and_goal_per_segment(task):
+    demo = segment_demo(task)
+    starts, goals = task_draws(task, 50, seed=2)
+    targets = rescale(demo, starts, goals, n_steps=20)  # 20 frames on 20 steps: step k is frame k
+    np.testing.assert_allclose(targets[:, 3, :2], starts[:, 0, :2], atol=1e-12)
+    np.testing.assert_allclose(targets[:, 9, :2], goals[:, 0, :2], atol=1e-12)
+    if task == "stack":  # block 1's own map from the switch on
+        np.testing.assert_allclose(targets[:, 12, :2], starts[:, 1, :2], atol=1e-12)
+        np.testing.assert_allclose(targets[:, 18, :2], goals[:, 1, :2], atol=1e-12)
+    if task == "pick_and_place":  # z as recorded before z_start, rescaled after it
+        np.testing.assert_array_equal(targets[:, 3, 2], demo.waypoints[3, 2])
+        np.testing.assert_allclose(targets[:, 9, 2], goals[:, 0, 2], atol=1e-12)
+    else:  # push and stack keep z as recorded
+        np.testing.assert_array_equal(targets[:, :, 2], np.broadcast_to(demo.waypoints[:, 2], (50, 20)))
+
+
+def test_stack_switch_changes_the_map():
+    demo = segment_demo("stack")
+    starts, goals = task_draws("stack", 1, seed=3)
+    a, b = axis_maps(demo, starts, goals)
+    targets = rescale(demo, starts, goals, n_steps=20)
+    np.testing.assert_allclose(targets[0, 9, :2], a[0, 0, :2] * demo.waypoints[9, :2] + b[0, 0, :2])
+    np.testing.assert_allclose(targets[0, 10, :2], a[0, 1, :2] * demo.waypoints[10, :2] + b[0, 1, :2])
+
+
+def test_coincident_axis_is_translated():
+    demo = segment_demo("push")
+    demo.goals[0, 0] = demo.object_starts[0, 0]  # recorded start and goal share x
+    starts, goals = task_draws("push", 10, seed=4)
+    a, _ = axis_maps(demo, starts, goals)
+    np.testing.assert_array_equal(a[:, 0, 0], 1.0)
+    targets = rescale(demo, starts, goals, n_steps=20)
+    shift = starts[:, 0, 0] - demo.object_starts[0, 0]
+    np.testing.assert_allclose(targets[:, :, 0], demo.waypoints[None, :, 0] + shift[:, None], atol=1e-12)
+
+
+def test_near_coincident_axis_is_bounded():
+    demo = segment_demo("push")
+    demo.goals[0, 1] = demo.object_starts[0, 1] + 1e-4  # 0.1 mm recorded span on y
+    starts, goals = task_draws("push", 100, seed=5)
+    a, b = axis_maps(demo, starts, goals)
+    assert np.abs(a[:, 0, 1]).max() == MAX_SCALE
+    np.testing.assert_allclose(a * demo.object_starts + b, starts, atol=1e-12)  # the start stays exact
+    targets = rescale(demo, starts, goals, n_steps=20)
+    reach = MAX_SCALE * np.abs(demo.waypoints[:, 1] - demo.object_starts[0, 1]).max()
+    assert np.abs(targets[:, :, 1] - starts[:, 0, 1:2]).max() <= reach + 1e-12
+
+
+def test_time_stretch_and_gripper_delay():
+    demo = load_shipped("pick_and_place")
+    starts, goals = task_draws("pick_and_place", 3)
+    targets = rescale(demo, starts, goals, n_steps=50, gripper_delay=0)
+    a, b = axis_maps(demo, starts, goals)
+    np.testing.assert_allclose(targets[:, 0, :2], a[:, 0, :2] * demo.waypoints[0, :2] + b[:, 0, :2])
+    np.testing.assert_allclose(targets[:, -1, :2], a[:, 0, :2] * demo.waypoints[-1, :2] + b[:, 0, :2])
+    np.testing.assert_array_equal(targets[0, :, 3], demo.waypoints[np.floor(np.arange(50) * 382 / 49 + 0.5).astype(int), 3])
+    delayed = rescale(demo, starts, goals, n_steps=50)
+    np.testing.assert_array_equal(delayed[:, GRIPPER_DELAY_STEPS:, 3], targets[:, :-GRIPPER_DELAY_STEPS, 3])
+    np.testing.assert_array_equal(delayed[:, :, :3], targets[:, :, :3])
+
+
+# -- OU noise ---------------------------------------------------------------------------------
+def test_ou_mean_reversion_and_step_variance():
+    n, sigma, theta, dt = 40_000, 0.2, 0.3, 0.5
+    noise = OUNoise(n, 1, NoiseRanges((sigma, sigma), (theta, theta), dt), np.random.default_rng(0))
+    noise.state[:] = 1.0
+    x = noise.sample()[:, 0]
+    assert abs(x.mean() - (1 - theta * dt)) < 0.005  # E[x'] = (1 - theta dt) x
+    assert abs(x.std() - sigma * np.sqrt(dt)) < 0.003
+    for _ in range(60):
+        x = noise.sample()[:, 0]
+    stationary = sigma**2 * dt / (1 - (1 - theta * dt) ** 2)
+    assert abs(x.mean()) < 0.01 and abs(x.var() / stationary - 1) < 0.05
+
+
+def test_ou_lag_one_autocorrelation_is_one_minus_theta_dt():
+    noise = OUNoise(20_000, 1, NoiseRanges((0.3, 0.3), (0.4, 0.4), 1.0), np.random.default_rng(1))
+    for _ in range(40):
+        noise.sample()
+    x0, x1 = noise.sample()[:, 0], noise.sample()[:, 0]
+    assert abs(np.corrcoef(x0, x1)[0, 1] - 0.6) < 0.02
+
+
+def test_ou_parameters_are_drawn_per_episode():
+    ranges = NoiseRanges((0.0, 0.3), (0.1, 0.5))
+    noise = OUNoise(500, 4, ranges, np.random.default_rng(2))
+    assert 0.0 <= noise.sigma.min() and noise.sigma.max() <= 0.3 and noise.sigma.std() > 0.05
+    assert 0.1 <= noise.theta.min() and noise.theta.max() <= 0.5 and noise.theta.std() > 0.05
+    noise.sample()
+    sigma, theta, state = noise.sigma.copy(), noise.theta.copy(), noise.state.copy()
+    mask = np.zeros(500, dtype=bool)
+    mask[:100] = True
+    noise.reset(mask)
+    assert (noise.sigma[:100] != sigma[:100]).all() and (noise.theta[:100] != theta[:100]).all()
+    np.testing.assert_array_equal(noise.sigma[100:], sigma[100:])
+    np.testing.assert_array_equal(noise.state[:100], 0.0)
+    np.testing.assert_array_equal(noise.state[100:], state[100:])
+    # Episode-wide: sigma and theta do not change between resets.
+    noise.sample()
+    np.testing.assert_array_equal(noise.sigma[100:], sigma[100:])
+
+
+def test_ou_per_world_generators_make_worlds_independent_of_batch_size():
+    ranges = NoiseRanges()
+
+    def world_noise(n_worlds):
+        rngs = [np.random.default_rng(seed) for seed in range(n_worlds)]
+        noise = OUNoise(n_worlds, 4, ranges, rngs)
+        return np.stack([noise.sample() for _ in range(5)])[:, :3]
+
+    np.testing.assert_array_equal(world_noise(3), world_noise(7)[:, :3])
+
+
+def test_noise_ranges_are_validated():
+    with pytest.raises(ValueError):
+        NoiseRanges((0.3, 0.1))
+    with pytest.raises(ValueError):
+        NoiseRanges(theta=(0.1, 0.5), dt=3.0)
+
+
+# -- eq. 4 ------------------------------------------------------------------------------------
+def test_track_is_a_clipped_p_controller():
+    observation = np.zeros((3, 19))
+    observation[:, 0:3] = [0.0, 0.1, 0.2]
+    observation[:, 6] = 0.05
+    targets = np.array([[0.01, 0.1, 0.2, 0.05], [0.5, 0.1, 0.2, 0.0], [0.0, 0.1, 0.2, 0.05]])
+    noise = np.array([[0.0] * 4, [0.0] * 4, [0.0, 2.0, -0.05, 0.0]])
+    gains = np.array([10.0, 10.0, 10.0, 10.0])
+    actions = track(targets, observation, noise, gains)
+    np.testing.assert_allclose(actions, [[0.1, 0, 0, 0], [1.0, 0, 0, -0.5], [0, 1.0, -0.05, 0]], atol=1e-12)
+
+
+def test_follower_uses_each_worlds_own_step():
+    demo = load_shipped("push_pickup")
+    starts, goals = task_draws("push", 2)
+    follower = DemoFollower(demo, 2, 50, NoiseRanges((0.0, 0.0)), np.random.default_rng(0))
+    follower.reset(None, starts, goals)
+    observation = np.zeros((2, 19))
+    actions = follower.act(observation, np.array([0, 30]))
+    expected = np.clip(follower.gains * (follower.targets[[0, 1], [0, 30]] - 0.0), -1, 1)
+    np.testing.assert_allclose(actions, expected)
+
+
+# -- generation -------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def generated():
+    demo = load_shipped("pick_and_place")
+    sim = TaskSimulation(make_task("pick_and_place"), num_worlds=8, seed=3)
+    augmenter = DemoAugmenter(sim, demo, NoiseRanges(), seed=3)
+    episodes = augmenter.collect(6)
+    yield demo, augmenter, episodes
+    sim.close()
+
+
+def test_generated_layout(generated):
+    _, augmenter, episodes = generated
+    assert list(episodes.batch_size) == [6, 50]
+    for key, shape, dtype in [
+        ("observation", [19], torch.float32),
+        ("action", [4], torch.float32),
+        ("achieved_goal", [3], torch.float32),
+        (("next", "reward"), [1], torch.float32),
+        (("next", "is_success"), [1], torch.bool),
+        (("next", "done"), [1], torch.bool),
+        (("next", "terminated"), [1], torch.bool),
+        (("next", "truncated"), [1], torch.bool),
+        ("episode", [], torch.int64),
+    ]:
+        assert list(episodes[key].shape) == [6, 50, *shape] and episodes[key].dtype == dtype, key
+    np.testing.assert_array_equal(episodes["episode"][:, 0].numpy(), np.arange(6))
+    assert episodes["next", "truncated"][:, -1].all() and not episodes["next", "truncated"][:, :-1].any()
+    assert not episodes["next", "terminated"].any()
+    # Consecutive steps chain: the next observation of step t is the observation of step t + 1.
+    torch.testing.assert_close(episodes["next", "observation"][:, :-1], episodes["observation"][:, 1:])
+    assert augmenter.successes >= 6 and augmenter.attempts >= 8
+
+
+def test_generated_episodes_recheck_as_successes(generated):
+    _, _, episodes = generated
+    spec = make_task("pick_and_place")
+    final = spec.is_success(episodes["next", "achieved_goal"][:, -1], episodes["next", "desired_goal"][:, -1])
+    assert final.all() and episodes["next", "is_success"][:, -1].all()
+    reward = spec.compute_reward(episodes["next", "achieved_goal"], episodes["next", "desired_goal"])
+    torch.testing.assert_close(episodes["next", "reward"][..., 0], reward)
+    assert episodes["action"].abs().max() <= 1.0
+
+
+def test_stored_actions_replay_to_the_same_outcome(generated):
+    _, _, episodes = generated
+    n = episodes.batch_size[0]
+    sim = TaskSimulation(make_task("pick_and_place"), num_worlds=n, seed=99)
+    starts = episodes["achieved_goal"][:, 0].double().numpy().reshape(n, 1, 3)
+    goals = episodes["desired_goal"][:, 0].double().numpy().reshape(n, 1, 3)
+    for i in range(n):
+        sim.reset_world(i, starts[i], goals[i])
+    np.testing.assert_array_equal(sim.observe().observation, episodes["observation"][:, 0].numpy())
+    for t in range(50):
+        result = sim.step(episodes["action"][:, t].numpy())
+    sim.close()
+    np.testing.assert_array_equal(result.obs.observation, episodes["next", "observation"][:, -1].numpy())
+    assert result.obs.is_success.all()
+
+
+def test_generate_raises_when_attempts_run_out():
+    demo = load_shipped("pick_and_place")
+    demo.waypoints[:, 3] = 0.08  # never closes the gripper: nothing can succeed
+    sim = TaskSimulation(make_task("pick_and_place"), num_worlds=2, seed=0)
+    with pytest.raises(RuntimeError, match="only 0 of 1 successful episodes after 2 attempts"):
+        generate(sim, demo, 1, max_attempts=2)
+    sim.close()
+
+
+def test_wrong_task_demo_is_refused():
+    sim = TaskSimulation(make_task("push"), num_worlds=1, seed=0)
+    with pytest.raises(ValueError, match="cannot drive"):
+        DemoAugmenter(sim, load_shipped("stack"))
+    sim.close()
+
+
+def test_buffer_round_trip_is_memory_mapped_and_atomic(tmp_path, generated):
+    _, augmenter, episodes = generated
+    path = tmp_path / "buffer"
+    save_demo_buffer(episodes, path, augmenter.metadata())
+    save_demo_buffer(episodes[:2], path, augmenter.metadata())  # replaces the first one
+    loaded, metadata = load_demo_buffer(path)
+    assert list(loaded.batch_size) == [2, 50] and metadata["n_episodes"] == 2
+    assert metadata["task"] == "pick_and_place" and metadata["noise"]["sigma"] == [0.0, 0.3]
+    assert metadata["attempts"] == augmenter.attempts and metadata["demo_source"]["file"] == "test59.txt"
+    assert (path / "action.memmap").is_file() and (path / "next" / "observation.memmap").is_file()
+    assert (loaded == episodes[:2]).all()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["buffer"]  # no staging or retired directory left
+
+
+def test_buffer_refuses_to_replace_other_directories(tmp_path, generated):
+    _, augmenter, episodes = generated
+    (tmp_path / "data").mkdir()
+    (tmp_path / "data" / "keep.txt").write_text("precious")
+    with pytest.raises(FileExistsError):
+        save_demo_buffer(episodes, tmp_path / "data", augmenter.metadata())
+    assert (tmp_path / "data" / "keep.txt").read_text() == "precious"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["data"]
+    assert sorted(p.name for p in (tmp_path / "data").iterdir()) == ["keep.txt"]
+
+
+# -- conversion -------------------------------------------------------------------------------
+def test_episode_converts_with_commanded_width_and_lift_start(generated):
+    _, _, episodes = generated
+    episode = episodes[int(np.flatnonzero(episodes["desired_goal"][:, 0, 2].numpy() > 0.05)[0])]  # a goal in the air
+    demo = episode_to_demonstration(episode, "pick_and_place")
+    assert demo.n_frames == 51 and demo.source["kind"] == "episode"
+    np.testing.assert_array_equal(demo.waypoints[:50, :3], episode["observation"][:, :3].numpy())
+    np.testing.assert_array_equal(demo.object_starts[0], episode["achieved_goal"][0].numpy())
+    commanded = np.clip(episode["observation"][:, 6].double().numpy() + 0.2 * episode["action"][:, 3].double().numpy(), 0, 0.08)
+    np.testing.assert_allclose(demo.waypoints[:50, 3], commanded)
+    block_z = np.append(episode["achieved_goal"][:, 2].numpy(), episode["next", "achieved_goal"][-1, 2].numpy())
+    z_start = demo.segments["z_start"]
+    assert block_z[z_start] <= block_z[0] + 0.005 < block_z[z_start + 1]
+
+
+def test_stack_switch_is_inferred_at_the_release():
+    frames = 30
+    bottom = np.linspace([0.1, -0.1, 0.02], [-0.1, 0.0, 0.02], 12)
+    bottom = np.concatenate([bottom, np.repeat(bottom[-1:], frames - 12, axis=0)])
+    top = np.tile([0.1, 0.1, 0.02], (frames, 1))
+    width = np.full(frames, 0.0)
+    width[15:] = 0.08  # the hand opens at frame 14 -> 15
+    observation = np.zeros((frames, 31))
+    observation[:, 6] = width
+    demo = episode_to_demonstration(
+        {"observation": observation, "achieved_goal": np.hstack([bottom, top]), "desired_goal": [-0.1, 0, 0.02, -0.1, 0, 0.06]},
+        "stack",
+    )
+    assert demo.segments == {"switch": 14}
+
+
+def test_generated_successes_source(generated):
+    _, _, episodes = generated
+    sim = TaskSimulation(make_task("pick_and_place"), num_worlds=8, seed=4)
+    source = GeneratedSuccesses(sim, seed=0, max_sources=3)
+    assert source.generate(2) is None  # nothing to augment yet
+    failed = episodes[:2].clone()
+    failed["next", "is_success"][:] = False
+    assert source.add_episodes(failed) == 0
+    assert source.add_episodes(episodes) == 6 and len(source.sources) == 3
+    new = source.generate(2, max_attempts=16)
+    sim.close()
+    assert source.attempts >= 8 and new.batch_size[0] == min(2, source.successes)
+    assert new["next", "is_success"][:, -1].all()

@@ -1,0 +1,206 @@
+"""Perception without a robot: tag images, tag poses, block poses from the twin's camera, tracking, calibration."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+import pupil_apriltags  # noqa: E402
+import pytest  # noqa: E402
+
+from torchrl_demoaug.hardware.perception_benchmark import measure_perception_errors, start_pose_camera  # noqa: E402
+from torchrl_demoaug.hardware.tag_scene import TagScene, tag_lying_on_table  # noqa: E402
+from torchrl_demoaug.perception import (  # noqa: E402
+    FACE_NAMES,
+    BlockTracker,
+    CameraCalibration,
+    CameraIntrinsics,
+    TagDetector,
+    TagLayout,
+    hand_eye_from_known_tag,
+    measure_blocks,
+    measure_tag,
+    tag_cells,
+)
+from torchrl_demoaug.perception.block_measurement import BlockMeasurement  # noqa: E402
+from torchrl_demoaug.perception.cube_tags import block_from_tag_rotation, face_normal  # noqa: E402
+from torchrl_demoaug.perception.transforms import (  # noqa: E402
+    euler_from_rotation,
+    invert_transform,
+    make_transform,
+    rotation_about_z,
+    rotation_angle,
+    rotation_from_vector,
+)
+
+INTRINSICS = CameraIntrinsics.from_vertical_fov(42.0, 640, 480)
+
+
+def look_at(eye, target, up) -> np.ndarray:
+    """OpenCV-convention ``world_from_camera`` at ``eye`` looking at ``target``."""
+    forward = np.asarray(target, float) - eye
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, up)
+    right /= np.linalg.norm(right)
+    return make_transform(np.stack([right, np.cross(forward, right), forward], axis=1), eye)
+
+
+@pytest.fixture(scope="module")
+def one_block_scene():
+    layout = TagLayout.default(1, goal_tag_id=24)
+    scene = TagScene(layout, INTRINSICS, flat_tags={24: 0.032})
+    yield layout, scene, TagDetector(INTRINSICS, layout.tag_size, layout.tag_sizes())
+    scene.close()
+
+
+# -- tag images ---------------------------------------------------------------------------
+def test_tag_images_follow_the_official_layout():
+    """The AprilTag library itself reads our tags upright: first corner bottom-left, identity pose face-on."""
+    detector = pupil_apriltags.Detector(families="tag36h11")
+    for tag_id in (0, 7, 24, 31):
+        cells = tag_cells(tag_id)
+        assert cells.shape == (10, 10)
+        assert (cells[0] == 255).all() and (cells[:, 0] == 255).all()  # white border
+        assert (cells[1, 1:9] == 0).all() and (cells[1:9, 1] == 0).all()  # black border
+        image = np.kron(np.pad(cells, 3, constant_values=255), np.ones((20, 20), np.uint8))
+        (found,) = detector.detect(image, estimate_tag_pose=True, camera_params=(400, 400, 160, 160), tag_size=0.1)
+        assert found.tag_id == tag_id
+        assert found.corners[0][0] < found.center[0] and found.corners[0][1] > found.center[1]
+        assert np.allclose(found.pose_R, np.eye(3), atol=1e-2)
+
+
+def test_face_convention_is_right_handed_with_tag_z_into_the_block():
+    for face in FACE_NAMES:
+        rotation = block_from_tag_rotation(face)
+        assert np.allclose(rotation.T @ rotation, np.eye(3)) and np.isclose(np.linalg.det(rotation), 1.0)
+        assert np.allclose(rotation[:, 2], -face_normal(face))
+
+
+def test_layout_ids_and_lookup():
+    layout = TagLayout.default(2, goal_tag_id=24)
+    assert layout.block_face_ids[1]["+z"] == 6 and layout.locate(11) == (1, "-y") and layout.locate(24) is None
+    with pytest.raises(ValueError, match="used twice"):
+        TagLayout(block_face_ids=({"+z": 3}, {"-z": 3}))
+
+
+# -- the twin's camera, read back -----------------------------------------------------------
+def test_every_face_gives_the_block_pose(one_block_scene):
+    """Render each face head-on: the twin's textures and the face convention agree on the block's pose."""
+    layout, scene, detector = one_block_scene
+    block = make_transform(rotation_about_z(0.3), [0.05, -0.02, 0.02])
+    for face in FACE_NAMES:
+        normal = block[:3, :3] @ face_normal(face)
+        up = np.array([0.0, 0.0, 1.0]) if abs(normal[2]) < 0.5 else block[:3, 1]
+        camera = look_at(block[:3, 3] + 0.25 * normal + 0.03 * up, block[:3, 3], up)  # a little oblique
+        measured = measure_blocks(detector.detect(scene.render(camera, [block])), camera, layout)[0]
+        assert measured.face == face
+        assert np.linalg.norm(measured.position - block[:3, 3]) < 0.003
+        assert np.degrees(rotation_angle(block[:3, :3].T @ measured.rotation)) < 2.0
+
+
+def test_a_tipped_block_and_the_goal_tag(one_block_scene):
+    layout, scene, detector = one_block_scene
+    tipped = make_transform(rotation_from_vector([np.pi / 2, 0, 0]) @ rotation_about_z(0.5), [0.05, 0.0, 0.02])
+    goal_tag = tag_lying_on_table(-0.05, 0.03, yaw=0.2)
+    camera = look_at(np.array([0.0, -0.05, 0.35]), [0.0, 0.0, 0.0], np.array([0.0, 1.0, 0.0]))
+    detections = detector.detect(scene.render(camera, [tipped], {24: goal_tag}))
+    measured = measure_blocks(detections, camera, layout)[0]
+    assert measured.face != "+z"  # its top face points sideways now
+    assert np.degrees(rotation_angle(tipped[:3, :3].T @ measured.rotation)) < 2.0
+    found_tag = measure_tag(detections, camera, 24)
+    assert np.linalg.norm(found_tag[:3, 3] - goal_tag[:3, 3]) < 0.003
+    assert np.degrees(rotation_angle(goal_tag[:3, :3].T @ found_tag[:3, :3])) < 2.0
+
+
+def test_detected_poses_are_proper_rotations(one_block_scene):
+    """IPPE never returns the reflections pupil-apriltags' own solver sometimes gives."""
+    layout, scene, detector = one_block_scene
+    world_from_camera, _ = start_pose_camera()
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        block = make_transform(rotation_about_z(rng.uniform(-np.pi, np.pi)), [*rng.uniform(0.0, 0.1, 2), 0.02])
+        for detection in detector.detect(scene.render(world_from_camera, [block])):
+            assert np.isclose(np.linalg.det(detection.camera_from_tag[:3, :3]), 1.0)
+            assert detection.reprojection_error_px < 0.5
+
+
+def test_perception_accuracy_over_50_random_placements():
+    """The issue's bar: mean centre error <= 3 mm and yaw error <= 1 degree, every top face found."""
+    errors = measure_perception_errors(placements=50, seed=0)
+    assert errors.top_faces_detected == 50
+    assert errors.centre_error_mm_mean <= 3.0 and errors.centre_error_mm_max <= 6.0
+    assert errors.yaw_error_deg_mean <= 1.0
+
+
+# -- tracking ---------------------------------------------------------------------------------
+def _measurement(position, yaw) -> BlockMeasurement:
+    return BlockMeasurement(0, make_transform(rotation_about_z(yaw), position), 0, "+z", 1.0)
+
+
+def test_tracker_differentiates_position_and_yaw():
+    tracker = BlockTracker(1, pose_smoothing=1.0, velocity_smoothing=1.0)
+    velocity, spin, dt = np.array([0.1, -0.05, 0.0]), 0.5, 0.04
+    for k in range(5):
+        tracker.update({0: _measurement(np.array([0.0, 0.0, 0.02]) + velocity * k * dt, spin * k * dt)}, k * dt)
+    row = tracker.observation_row(0)
+    assert np.allclose(row[0:3], [0.016, -0.008, 0.02]) and np.isclose(row[5], 4 * dt * spin)
+    assert np.allclose(row[6:9], velocity) and np.allclose(row[9:12], [0.0, 0.0, spin])
+
+
+def test_tracker_counts_only_frames_that_should_have_shown_the_block():
+    tracker = BlockTracker(1)
+    assert not tracker.all_seen and tracker.frames_unseen[0] > 10**6
+    tracker.update({0: _measurement([0.0, 0.0, 0.02], 0.0)}, 0.0)
+    tracker.update({}, 0.04, expected=np.array([False]))
+    tracker.update({}, 0.08, expected=np.array([True]))
+    tracker.update({}, 0.12)
+    assert tracker.frames_unseen[0] == 2
+    assert np.allclose(tracker.observation_row(0)[6:], 0.0)  # unseen: still, where it was
+    tracker.update({0: _measurement([0.05, 0.0, 0.02], 0.0)}, 0.16)  # seen again: no velocity across the gap
+    assert tracker.frames_unseen[0] == 0 and np.allclose(tracker.observation_row(0)[6:], 0.0)
+
+
+def test_euler_angles_match_the_sim():
+    from torchrl_demoaug.envs.core import quat_to_euler
+    from torchrl_demoaug.perception.transforms import quat_from_rotation
+
+    rotation = rotation_from_vector([0.1, -0.2, 0.7])
+    assert np.allclose(euler_from_rotation(rotation), quat_to_euler(quat_from_rotation(rotation)))
+
+
+# -- calibration ------------------------------------------------------------------------------
+def test_hand_eye_from_a_known_tag_recovers_the_camera(tmp_path):
+    rng = np.random.default_rng(0)
+    ee_from_camera = make_transform(rotation_from_vector([0.05, 0.02, 1.5]), [0.06, 0.0, -0.07])
+    base_from_tag = make_transform(np.diag([1.0, -1.0, -1.0]), [0.6, 0.05, 0.0])
+    ee_poses, tag_views = [], []
+    for _ in range(6):
+        base_from_ee = make_transform(np.diag([1.0, -1.0, -1.0]), [0.58, 0.05, 0.25] + rng.normal(0, 0.03, 3))
+        camera_from_tag = invert_transform(base_from_ee @ ee_from_camera) @ base_from_tag
+        camera_from_tag[:3, 3] += rng.normal(0, 0.0005, 3)  # half a millimetre of detection noise
+        ee_poses.append(base_from_ee)
+        tag_views.append(camera_from_tag)
+    result = hand_eye_from_known_tag(ee_poses, tag_views, base_from_tag)
+    assert np.linalg.norm(result.ee_from_camera[:3, 3] - ee_from_camera[:3, 3]) < 0.001
+    assert 0.0 < result.position_residual_mm < 2.0
+
+    saved = CameraCalibration(INTRINSICS, result.ee_from_camera, {"views": 6}).save(tmp_path / "calibration.json")
+    loaded = CameraCalibration.load(saved)
+    assert loaded.intrinsics == INTRINSICS and np.allclose(loaded.ee_from_camera, result.ee_from_camera)
+    (tmp_path / "other.json").write_text('{"format": "something else", "version": 1}')
+    with pytest.raises(ValueError, match="not a camera calibration"):
+        CameraCalibration.load(tmp_path / "other.json")
+
+
+def test_realsense_intrinsics_convert():
+    rs = pytest.importorskip("pyrealsense2", reason="pyrealsense2 is not installed")
+    from torchrl_demoaug.hardware.realsense_camera import intrinsics_from_realsense
+
+    device = rs.intrinsics()
+    device.width, device.height, device.fx, device.fy, device.ppx, device.ppy = 640, 480, 615.0, 616.0, 321.5, 238.0
+    device.model, device.coeffs = rs.distortion.inverse_brown_conrady, [0.0] * 5
+    converted = intrinsics_from_realsense(device)
+    assert (converted.fx, converted.cy, converted.distortion) == (615.0, 238.0, ())
+    device.coeffs = [0.1, 0.0, 0.0, 0.0, 0.0]
+    with pytest.raises(ValueError, match="no OpenCV"):
+        intrinsics_from_realsense(device)

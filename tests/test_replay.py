@@ -1,0 +1,129 @@
+import pytest
+import torch
+from tensordict import TensorDict
+
+from torchrl_demoaug.learner.replay import episodes_for_storage, make_replay_buffer
+from torchrl_demoaug.tasks import make_task
+
+T, GOAL = 10, 3
+
+
+def _episodes(n, offset, seed=0):
+    """Synthetic episodes whose achieved goals encode (episode, step), so rows can be traced."""
+    g = torch.Generator().manual_seed(seed)
+    ep = torch.arange(n, dtype=torch.float32)[:, None, None] + offset
+    t = torch.arange(T, dtype=torch.float32)[None, :, None]
+    achieved = torch.cat([ep.expand(n, T, 1), t.expand(n, T, 1) / 100, torch.zeros(n, T, 1)], -1)
+    next_achieved = achieved + torch.tensor([0.0, 0.01, 0.0])
+    desired = torch.rand(n, 1, GOAL, generator=g).expand(n, T, GOAL).clone()
+    task = make_task("push")
+    return TensorDict(
+        {
+            "observation": torch.randn(n, T, 19, generator=g),
+            "achieved_goal": achieved,
+            "desired_goal": desired,
+            "action": torch.rand(n, T, 4, generator=g) * 2 - 1,
+            "next": {
+                "observation": torch.randn(n, T, 19, generator=g),
+                "achieved_goal": next_achieved,
+                "desired_goal": desired,
+                "reward": task.compute_reward(next_achieved, desired).unsqueeze(-1),
+                "done": torch.zeros(n, T, 1, dtype=torch.bool),
+                "terminated": torch.zeros(n, T, 1, dtype=torch.bool),
+                "truncated": torch.zeros(n, T, 1, dtype=torch.bool),
+                "unstable": torch.zeros(n, T, 1, dtype=torch.bool),
+            },
+        },
+        [n, T],
+    )
+
+
+def _buffer(demo_share=0.25, her=True, batch_size=256, seed=0):
+    rb = make_replay_buffer(
+        make_task("push").compute_reward,
+        max_agent_episodes=50,
+        max_demo_episodes=20,
+        batch_size=batch_size,
+        demo_share=demo_share,
+        her=her,
+        seed=seed,
+    )
+    rb.extend(episodes_for_storage(_episodes(8, offset=0)))
+    rb.storage.add_demos(episodes_for_storage(_episodes(5, offset=100, seed=1)))
+    return rb
+
+
+@pytest.mark.parametrize("share,batch,expected", [(0.25, 256, 64), (0.25, 100, 25), (0.0, 64, 0), (1.0, 32, 32), (0.3, 10, 3)])
+def test_exact_demo_share_in_every_batch(share, batch, expected):
+    rb = _buffer(demo_share=share, batch_size=batch)
+    for _ in range(5):
+        sample = rb.sample()
+        assert sample.shape == (batch,)
+        assert int(sample["from_demo"].sum()) == expected
+        # demo rows really come from the demo storage (episode ids >= 100), agent rows from the agent's
+        assert (sample["achieved_goal"][sample["from_demo"], 0] >= 100).all()
+        assert (sample["achieved_goal"][~sample["from_demo"], 0] < 100).all()
+
+
+def test_demo_rows_are_never_relabelled():
+    rb = _buffer(demo_share=0.5)
+    sample = rb.sample()
+    demo = sample[sample["from_demo"]]
+    assert not demo["relabel"].any()
+    assert torch.equal(demo["desired_goal"], demo["next", "desired_goal"])
+    # their goals are the demo episodes' own (constant over each episode)
+    storage = rb.storage.demo
+    episode_ids = (demo["achieved_goal"][:, 0] - 100).long()
+    assert torch.equal(demo["desired_goal"], storage.get(episode_ids)["desired_goal"][:, 0])
+
+
+def test_her_goals_are_future_achieved_goals_and_rewards_recomputed():
+    rb = _buffer(demo_share=0.0, batch_size=2000)
+    sample = rb.sample()
+    relabelled = sample[sample["relabel"]]
+    assert 0.7 < sample["relabel"].float().mean() < 0.9  # k = 4: 80% of agent rows
+    # hindsight goal = next achieved goal of the same episode at a step >= t (states t+1..T)
+    assert torch.equal(relabelled["desired_goal"][:, 0], relabelled["achieved_goal"][:, 0])
+    goal_step = (relabelled["desired_goal"][:, 1] * 100).round() - 1
+    step = (relabelled["achieved_goal"][:, 1] * 100).round()
+    assert (goal_step >= step).all() and (goal_step <= T - 1).all()
+    expected = make_task("push").compute_reward(relabelled["next", "achieved_goal"], relabelled["desired_goal"])
+    assert torch.equal(relabelled["next", "reward"].squeeze(-1), expected)
+    assert (relabelled["next", "reward"] == 0).any()  # some relabelled goals are reached at once
+
+
+def test_no_her_keeps_every_goal():
+    rb = _buffer(demo_share=0.0, her=False)
+    assert not rb.sample()["relabel"].any()
+
+
+def test_unstable_episodes_are_not_stored():
+    episodes = _episodes(4, offset=0)
+    episodes["next", "unstable"][2, 5] = True
+    kept = episodes_for_storage(episodes)
+    assert kept.shape == (3, T)
+    assert 2.0 not in kept["achieved_goal"][:, 0, 0].tolist()
+
+
+def test_demo_of_another_length_is_refused():
+    rb = _buffer()
+    with pytest.raises(ValueError, match="another task"):
+        rb.storage.add_demos(episodes_for_storage(_episodes(2, offset=0))[:, :5])
+
+
+def test_share_outside_unit_interval_is_refused():
+    with pytest.raises(ValueError, match=r"demo_share must be in \[0, 1\]"):
+        _buffer(demo_share=1.5)
+
+
+def test_buffer_state_round_trip(tmp_path):
+    rb = _buffer(seed=3)
+    rb.dumps(tmp_path / "rb")
+    restored = make_replay_buffer(
+        make_task("push").compute_reward, max_agent_episodes=50, max_demo_episodes=20, batch_size=256,
+        demo_share=0.25, seed=99,
+    )
+    restored.loads(tmp_path / "rb")
+    assert len(restored) == len(rb) and restored.storage.num_demo_episodes() == 5
+    a, b = rb.sample(), restored.sample()
+    assert torch.equal(a["observation"], b["observation"]) and torch.equal(a["desired_goal"], b["desired_goal"])
