@@ -3,11 +3,14 @@
 # and writes them as a memory-mapped demo buffer plus a preview.
 
 task: pick_and_place
-# A shipped recording (push_pickup, push_drag, pick_and_place, stack), a path to
-# a demonstration file (.jsonl, docs/DEMOS.md), or a path to a VR recording
-# (.txt, imported with demo_style's cut). null: the task's default recording.
-demo: null
-demo_style: null            # VR recordings of push: pickup or drag
+demo:
+  # A shipped recording (push_pickup, push_drag, pick_and_place, stack), a path to
+  # a demonstration file (.jsonl, docs/DEMOS.md), or a path to a VR recording
+  # (.txt, imported with the cut of the shipped recording of this task and style).
+  # null: the task's default recording. (Override as demo.name=...: "demo" alone
+  # is train.yaml's config group.)
+  name: null
+  style: null               # VR recordings of push: pickup or drag
 n_episodes: 2000            # successful episodes to keep
 max_attempts: null          # give up after this many attempts (null: never)
 num_worlds: 64              # episodes run in lockstep

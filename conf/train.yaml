@@ -12,7 +12,7 @@ defaults:
 seed: 0
 epochs: 50
 device: cpu          # cuda: networks and updates on the GPU; the MuJoCo worlds stay on the CPU
-torch_threads: 2
+torch_threads: 1      # intra-op threads; more fight the physics thread pool on small machines
 video_every: 10      # epochs between policy videos (0: none)
 resume: null         # a run directory: continue it from its last checkpoint
 

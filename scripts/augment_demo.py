@@ -1,8 +1,8 @@
 """Augment one demonstration into a buffer of successful episodes (the paper's eq. 1-4).
 
     python scripts/augment_demo.py task=pick_and_place n_episodes=2000
-    python scripts/augment_demo.py task=push demo=push_drag noise.sigma=[0,0.1]
-    python scripts/augment_demo.py task=stack demo=path/to/my_demo.jsonl
+    python scripts/augment_demo.py task=push demo.name=push_drag noise.sigma=[0,0.1]
+    python scripts/augment_demo.py task=stack demo.name=path/to/my_demo.jsonl
 
 Writes ``<out_dir>/buffer`` (memory-mapped TensorDict + demo_buffer.json),
 ``<out_dir>/preview_paths.png`` (the recorded path beside a sample of
@@ -41,7 +41,7 @@ CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
 
 
 def load_demo(cfg: DictConfig) -> Demonstration:
-    name = cfg.demo if cfg.demo is not None else DEFAULT_DEMO_FOR_TASK[cfg.task]
+    name = cfg.demo.name if cfg.demo.name is not None else DEFAULT_DEMO_FOR_TASK[cfg.task]
     if name in SHIPPED_DEMOS:
         demo = load_shipped(name)
         if demo.task != cfg.task:
@@ -49,7 +49,7 @@ def load_demo(cfg: DictConfig) -> Demonstration:
         return demo
     path = Path(name)
     if path.suffix == ".txt":
-        return import_oculus(path, cfg.task, cfg.demo_style)
+        return import_oculus(path, cfg.task, cfg.demo.style)
     return load(path, task=cfg.task)
 
 

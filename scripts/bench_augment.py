@@ -2,6 +2,7 @@
 
     python scripts/bench_augment.py                     # both tables (a few minutes on 2 cores)
     python scripts/bench_augment.py --skip-speed        # success shares only
+    python scripts/bench_augment.py --tracking          # also the tracking choices against the authors'
     python scripts/bench_augment.py --attempts 64 --repeats 1   # quick look
 
 Prints markdown tables for docs/BENCHMARKS.md. Success share = successful
@@ -22,9 +23,9 @@ import time
 
 import numpy as np
 
-from torchrl_demoaug.demos.augment import DemoAugmenter
+from torchrl_demoaug.demos.augment import AUTHORS_GAINS, GRIPPER_DELAY_STEPS, TRACKING_GAINS, DemoAugmenter
 from torchrl_demoaug.demos.noise import DEFAULT_OU_DT, NoiseRanges
-from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, load_shipped
+from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, import_oculus, load_shipped
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.tasks import make_task
 
@@ -78,6 +79,33 @@ def success_shares(attempts: int, num_worlds: int, seed: int) -> None:
     print()
 
 
+def tracking_variants(attempts: int, num_worlds: int, seed: int) -> None:
+    """The project's tracking choices against the authors', at the authors' noise ranges (dt as default)."""
+    variants = {
+        "project (gripper gain 10, delay 2, project z offsets)": (TRACKING_GAINS, GRIPPER_DELAY_STEPS, False),
+        "authors' gripper gain 0.7": (AUTHORS_GAINS, GRIPPER_DELAY_STEPS, False),
+        "no gripper delay": (TRACKING_GAINS, 0, False),
+        "authors' z offsets": (TRACKING_GAINS, GRIPPER_DELAY_STEPS, True),
+        "all authors' settings": (AUTHORS_GAINS, 0, True),
+    }
+    print("| demo | tracking | attempts | success share |")
+    print("|---|---|---|---|")
+    for name in ("pick_and_place", "stack"):
+        recording = SHIPPED_DEMOS[name]
+        for label, (gains, delay, authors_offset) in variants.items():
+            offset = recording.authors_z_offset if authors_offset else recording.z_offset
+            if label == "authors' z offsets" and offset == recording.z_offset:
+                continue  # the project keeps the authors' offset for this recording
+            demo = import_oculus(recording.path, recording.task, recording.style, z_offset=offset)
+            sim = TaskSimulation(make_task(demo.task), num_worlds=num_worlds, seed=seed)
+            augmenter = DemoAugmenter(sim, demo, NoiseRanges(), seed=seed, gains=gains, gripper_delay=delay)
+            while augmenter.attempts < attempts:
+                augmenter.run_batch()
+            sim.close()
+            print(f"| {name} | {label} | {augmenter.attempts} | {augmenter.successes / augmenter.attempts:.3f} |", flush=True)
+    print()
+
+
 def env_steps_per_second(task: str, num_worlds: int, steps: int = 200) -> float:
     sim = TaskSimulation(make_task(task), num_worlds=num_worlds, seed=0)
     sim.reset()
@@ -124,10 +152,13 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--skip-shares", action="store_true")
     parser.add_argument("--skip-speed", action="store_true")
+    parser.add_argument("--tracking", action="store_true", help="also compare the tracking choices with the authors'")
     args = parser.parse_args()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs\n")
     if not args.skip_shares:
         success_shares(args.attempts, args.num_worlds, args.seed)
+    if args.tracking:
+        tracking_variants(args.attempts, args.num_worlds, args.seed)
     if not args.skip_speed:
         speed(args.speed_worlds, args.speed_episodes, args.repeats, args.seed)
 

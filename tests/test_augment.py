@@ -349,3 +349,25 @@ def test_generated_successes_source(generated):
     sim.close()
     assert source.attempts >= 8 and new.batch_size[0] == min(2, source.successes)
     assert new["next", "is_success"][:, -1].all()
+
+
+# -- command line -------------------------------------------------------------------------------
+def test_cli_writes_buffer_and_preview(tmp_path, capsys):
+    import importlib.util
+    from pathlib import Path
+
+    from hydra import compose, initialize_config_dir
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("augment_demo", root / "scripts" / "augment_demo.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    overrides = ["task=push", "demo.name=push_pickup", "n_episodes=3", "num_worlds=4", f"out_dir={tmp_path}"]
+    overrides += ["preview.paths=3", "preview.video_episodes=1", "preview.width=64", "preview.height=48"]
+    with initialize_config_dir(config_dir=str(root / "conf"), version_base="1.3"):
+        script.main(compose(config_name="augment_demo", overrides=overrides))
+    printed = capsys.readouterr().out
+    assert "attempts (share" in printed and "successful episodes/s" in printed
+    episodes, metadata = load_demo_buffer(tmp_path / "buffer")
+    assert list(episodes.batch_size) == [3, 50] and metadata["successes"] >= 3
+    assert (tmp_path / "preview_paths.png").stat().st_size > 0 and (tmp_path / "preview.mp4").stat().st_size > 0

@@ -128,7 +128,7 @@ def test_unstable_world_is_reset_and_flagged():
 
 
 def test_unknown_task_lists_known_ones():
-    with pytest.raises(ValueError, match="known tasks: pick_and_place, push, stack"):
+    with pytest.raises(ValueError, match="known tasks: pick_and_place, push, reach, stack"):
         make_env("pushh")
 
 

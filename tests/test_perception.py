@@ -5,7 +5,6 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
-import pupil_apriltags  # noqa: E402
 import pytest  # noqa: E402
 
 from torchrl_demoaug.hardware.perception_benchmark import measure_perception_errors, start_pose_camera  # noqa: E402
@@ -22,6 +21,7 @@ from torchrl_demoaug.perception import (  # noqa: E402
     measure_tag,
     tag_cells,
 )
+from torchrl_demoaug.perception.apriltag_library import SafeDetector  # noqa: E402
 from torchrl_demoaug.perception.block_measurement import BlockMeasurement  # noqa: E402
 from torchrl_demoaug.perception.cube_tags import block_from_tag_rotation, face_normal  # noqa: E402
 from torchrl_demoaug.perception.transforms import (  # noqa: E402
@@ -56,7 +56,7 @@ def one_block_scene():
 # -- tag images ---------------------------------------------------------------------------
 def test_tag_images_follow_the_official_layout():
     """The AprilTag library itself reads our tags upright: first corner bottom-left, identity pose face-on."""
-    detector = pupil_apriltags.Detector(families="tag36h11")
+    detector = SafeDetector(families="tag36h11")
     for tag_id in (0, 7, 24, 31):
         cells = tag_cells(tag_id)
         assert cells.shape == (10, 10)

@@ -156,17 +156,21 @@ class DemoFollower:
         noise: NoiseRanges,
         rng: Rngs,
         gains: np.ndarray = TRACKING_GAINS,
+        gripper_delay: int = GRIPPER_DELAY_STEPS,
     ):
         self.demo = demo
         self.n_steps = n_steps
         self.gains = np.asarray(gains, dtype=np.float64)
+        self.gripper_delay = gripper_delay
         self.noise = OUNoise(num_worlds, ACTION_DIM, noise, rng)
         self.targets = np.zeros((num_worlds, n_steps, ACTION_DIM))
 
     def reset(self, mask: np.ndarray | None, object_starts: np.ndarray, goals: np.ndarray) -> None:
         """New episodes in the worlds of ``mask`` (all if None); ``object_starts``, ``goals`` ``[N, n_obj, 3]`` of ALL worlds."""
         worlds = slice(None) if mask is None else np.flatnonzero(mask)
-        self.targets[worlds] = rescale(self.demo, object_starts[worlds], goals[worlds], self.n_steps)
+        self.targets[worlds] = rescale(
+            self.demo, object_starts[worlds], goals[worlds], self.n_steps, gripper_delay=self.gripper_delay
+        )
         self.noise.reset(mask)
 
     def act(self, observation: np.ndarray, steps: np.ndarray) -> np.ndarray:
@@ -192,6 +196,7 @@ class DemoAugmenter:
         noise: NoiseRanges = NoiseRanges(),
         seed: int | None = None,
         gains: np.ndarray = TRACKING_GAINS,
+        gripper_delay: int = GRIPPER_DELAY_STEPS,
     ):
         if demo.task != sim.task.name:
             raise ValueError(f"a {demo.task!r} demonstration cannot drive the {sim.task.name!r} task")
@@ -199,7 +204,9 @@ class DemoAugmenter:
         self.demo = demo
         self.noise = noise
         self.n_steps = sim.task.max_episode_steps
-        self.follower = DemoFollower(demo, sim.num_worlds, self.n_steps, noise, np.random.default_rng(seed), gains)
+        self.follower = DemoFollower(
+            demo, sim.num_worlds, self.n_steps, noise, np.random.default_rng(seed), gains, gripper_delay
+        )
         self.attempts = 0
         self.successes = 0
 
@@ -270,7 +277,7 @@ class DemoAugmenter:
             "demo_source": self.demo.source,
             "noise": self.noise.as_dict(),
             "tracking_gains": self.follower.gains.tolist(),
-            "gripper_delay_steps": GRIPPER_DELAY_STEPS,
+            "gripper_delay_steps": self.follower.gripper_delay,
             "max_scale": MAX_SCALE,
             "attempts": self.attempts,
             "successes": self.successes,

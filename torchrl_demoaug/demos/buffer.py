@@ -50,6 +50,7 @@ def save_demo_buffer(episodes: TensorDict, path: str | os.PathLike, metadata: di
     path.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp"))
     try:
+        staging.chmod(0o755)  # mkdtemp makes it private; a buffer is an ordinary shared directory
         episodes.memmap(prefix=staging, num_threads=0)
         header = {
             "format": BUFFER_FORMAT,

@@ -369,9 +369,13 @@ class FrankaHardwareEnv(EnvBase):
         if self.interrupt.requested:
             stop_reason = f"operator stop ({self.interrupt.reason})"
         else:
-            target, limited = self.safety.step_target(ee, ee + action[:3] * Panda.ee_step, self.config.control_period)
-            gripper_target = float(np.clip(width + action[3] * Panda.gripper_step, 0.0, MAX_GRIPPER_WIDTH))
             try:
+                # The action is relative to where the arm is now, not where it was when the frame was taken.
+                now = self.robot.read_state()
+                ee, width = self._ee_world(now), now.gripper_width
+                desired = ee + action[:3] * Panda.ee_step
+                target, limited = self.safety.step_target(ee, desired, self.config.control_period)
+                gripper_target = float(np.clip(width + action[3] * Panda.gripper_step, 0.0, MAX_GRIPPER_WIDTH))
                 self.robot.move_ee(self._to_base(target))
                 self.robot.move_gripper(gripper_target)
                 self.robot.advance(self.config.control_period)
@@ -392,6 +396,7 @@ class FrankaHardwareEnv(EnvBase):
         output = self._step_output(done=stop_reason is not None)
         if self.recorder is not None:
             telemetry = StepTelemetry(
+                ee_at_command=ee,
                 ee_target=target,
                 gripper_target=gripper_target,
                 target_limited=limited,

@@ -130,9 +130,13 @@ class FrankyDriver:
         return period if previous is None else self._last_tick - previous
 
     def hold(self) -> None:
+        # A motion to where the arm is now brakes it smoothly and settles there. (franky's
+        # CartesianStopMotion fails to plan from standstill, and now and then from low speed.)
         with self._robot_call("hold"):
-            if self.robot.is_in_control:  # a stop motion planned from standstill fails; nothing to stop then
-                self.robot.move(self._franky.CartesianStopMotion(), asynchronous=False)
+            if self.robot.is_in_control:
+                here = self.robot.current_cartesian_state.pose.end_effector_pose.translation
+                target = self._franky.Affine(np.asarray(here, dtype=np.float64), self._locked_quaternion)
+                self.robot.move(self._franky.CartesianMotion(target, self._franky.ReferenceType.Absolute))
 
     def recover(self) -> None:
         with self._robot_call("recover"):

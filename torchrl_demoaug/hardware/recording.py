@@ -4,8 +4,9 @@ One folder per episode under the recorder's directory:
 
 - ``steps/``: a memory-mapped TensorDict with batch size ``[T]`` in TorchRL's
   layout (root keys before the step, ``"next"`` after it; what the Collector
-  sees) plus ``"telemetry"``: the target actually sent (after the safety
-  limits), whether the limits changed it, the measured block poses
+  sees) plus ``"telemetry"``: where the arm was when the step's target was
+  computed and the target actually sent (after the safety limits), whether
+  the limits changed it, the measured block poses
   (position + quaternion w, x, y, z; NaN where a block was not seen), unseen
   frame counts, every tag detection (ids padded with -1, corners, decision
   margins), and the step's wall-clock duration;
@@ -33,6 +34,7 @@ from torchrl_demoaug.perception.transforms import quat_from_rotation
 
 @dataclass
 class StepTelemetry:
+    ee_at_command: np.ndarray  # [3] world frame, where the arm was when the target was computed
     ee_target: np.ndarray  # [3] world frame, what was sent
     gripper_target: float
     target_limited: bool  # the speed cap or the workspace box changed the policy's target
@@ -93,6 +95,7 @@ class EpisodeRecorder:
         for i, detection in enumerate(telemetry.detections[: self.max_tags]):
             ids[i], corners[i], margins[i] = detection.tag_id, detection.corners, detection.decision_margin
         values = {
+            "ee_at_command": telemetry.ee_at_command,
             "ee_target": telemetry.ee_target,
             "gripper_target": np.array([telemetry.gripper_target]),
             "target_limited": np.array([telemetry.target_limited]),

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-import pupil_apriltags
 
+from torchrl_demoaug.perception.apriltag_library import SafeDetector
 from torchrl_demoaug.perception.intrinsics import CameraIntrinsics
 from torchrl_demoaug.perception.tag_images import FAMILY
 from torchrl_demoaug.perception.transforms import make_transform
@@ -67,9 +67,7 @@ class TagDetector:
         self.tag_sizes = {int(k): float(v) for k, v in (tag_sizes or {}).items()}
         self.max_hamming = max_hamming
         self.min_decision_margin = min_decision_margin
-        self._detector = pupil_apriltags.Detector(
-            families=FAMILY, nthreads=threads, quad_decimate=quad_decimate, refine_edges=True
-        )
+        self._detector = SafeDetector(families=FAMILY, nthreads=threads, quad_decimate=quad_decimate, refine_edges=True)
 
     def size_of(self, tag_id: int) -> float:
         return self.tag_sizes.get(tag_id, self.tag_size)
@@ -77,7 +75,7 @@ class TagDetector:
     def detect(self, image: np.ndarray) -> list[TagDetection]:
         gray = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY) if image.ndim == 3 else image
         detections = []
-        for raw in self._detector.detect(np.ascontiguousarray(gray)):
+        for raw in self._detector.detect(gray):
             if raw.hamming > self.max_hamming or raw.decision_margin < self.min_decision_margin:
                 continue
             corners = np.asarray(raw.corners, dtype=np.float64) + _PUPIL_TO_OPENCV_PIXELS

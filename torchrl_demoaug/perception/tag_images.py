@@ -15,7 +15,8 @@ from functools import lru_cache
 
 import cv2
 import numpy as np
-import pupil_apriltags
+
+from torchrl_demoaug.perception.apriltag_library import SafeDetector
 
 FAMILY = "tag36h11"
 MARKER_CELLS = 8  # data bits and black border
@@ -28,8 +29,8 @@ _PADDING_CELLS = 2  # white margin around the tag while checking its orientation
 
 
 @lru_cache(maxsize=1)
-def _checker() -> pupil_apriltags.Detector:
-    return pupil_apriltags.Detector(families=FAMILY, nthreads=1, quad_decimate=1.0)
+def _checker() -> SafeDetector:
+    return SafeDetector(families=FAMILY, nthreads=1, quad_decimate=1.0)
 
 
 def _reads_upright(tag_cells: np.ndarray, tag_id: int) -> bool:

@@ -1,0 +1,71 @@
+"""The training script as a user runs it: learning, resuming, refusing bad configs."""
+
+import csv
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def train(tmp_path: Path, *overrides: str, check: bool = True) -> subprocess.CompletedProcess:
+    env = {**os.environ, "WANDB_MODE": "offline", "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    cmd = [sys.executable, str(ROOT / "scripts" / "train.py"), "logger.wandb=false", "video_every=0", *overrides]
+    result = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900)
+    if check and result.returncode != 0:
+        raise AssertionError(f"train.py failed:\n{result.stderr[-4000:]}")
+    return result
+
+
+def metrics(run_dir: Path) -> list[dict]:
+    with (run_dir / "metrics.csv").open() as f:
+        return list(csv.DictReader(f))
+
+
+def test_ddpg_her_learns_reach(tmp_path):
+    run = tmp_path / "reach"
+    train(tmp_path, "env=reach", "scale=ci", "epochs=3", f"hydra.run.dir={run}")
+    rows = metrics(run)
+    assert [r["epoch"] for r in rows] == ["0", "1", "2"]
+    first_train_success = float(rows[0]["train_success"])  # mostly the untrained, exploring policy
+    assert float(rows[-1]["eval_success"]) >= 0.9
+    assert first_train_success < 0.5
+
+
+def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):
+    run = tmp_path / "pnp"
+    common = ["scale=tiny", "demo.n_episodes=4", "demo.num_worlds=8"]
+    train(tmp_path, "+exp=pick_and_place_human", *common, "epochs=1", f"hydra.run.dir={run}")
+    state = torch.load(run / "checkpoint" / "state.pt", weights_only=False)
+    assert state["epoch"] == 0
+    # A crash after logging epoch 1 but before its checkpoint: the row must not survive the resume.
+    with (run / "metrics.csv").open("a") as f:
+        f.write("1,0.777,,,,,,,,,,,\n")
+    train(tmp_path, f"resume={run}", "epochs=2")
+    rows = metrics(run)
+    assert [r["epoch"] for r in rows] == ["0", "1"]
+    assert rows[1]["eval_success"] != "0.777"
+    state = torch.load(run / "checkpoint" / "state.pt", weights_only=False)
+    assert state["epoch"] == 1
+    assert int(rows[1]["agent_episodes"]) == 2 * 2 * 4  # two epochs of 2 cycles x 4 worlds
+    assert int(rows[1]["demo_episodes"]) == 4  # the demo storage came back from the checkpoint
+
+
+@pytest.mark.parametrize(
+    "overrides,message",
+    [
+        (["+exp=push_baseline", "demo.share=1.5"], "must be in [0, 1]"),
+        (["env=push", "demo=human", "demo.name=stack"], "is a 'stack' demonstration but the task is 'push'"),
+        (["+exp=no_such_experiment"], "Could not find 'exp/no_such_experiment'"),
+        (["resume=/nonexistent/run"], "no train_config.yaml there"),
+    ],
+)
+def test_bad_configs_fail_before_training_with_the_fix(tmp_path, overrides, message):
+    result = train(tmp_path, *overrides, f"hydra.run.dir={tmp_path / 'run'}", check=False)
+    assert result.returncode != 0
+    assert message in result.stderr
+    assert not (tmp_path / "run" / "metrics.csv").exists()
