@@ -9,6 +9,7 @@ defaults:
   - scale: paper
   - _self_
 
+name: ${env.task}_${demo.source}   # label of the experiment in logs and plots (presets set their own)
 seed: 0
 epochs: 50
 device: cpu          # cuda: networks and updates on the GPU; the MuJoCo worlds stay on the CPU

@@ -162,6 +162,8 @@ def main(cfg: DictConfig) -> float:
             "env_steps": env_steps,
             "wall_clock": wall_clock,
             "loss": loss.state_dict(),
+            "actor": agent.actor.state_dict(),
+            "dims": {"obs": obs_dim, "goal": goal_dim, "action": env.action_spec.shape[-1]},
             "normalizer": agent.normalizer.state_dict(),
             "exploration_rng": agent.exploration.generator.get_state(),
             "optimizer": optimizer.state_dict(),

@@ -247,11 +247,11 @@ def test_hand_eye_calibration_recovers_the_twins_camera(rig):
         CALIBRATION_TAG_POSE,
         CALIBRATION_TAG,
         0.032,
-        viewpoints_above(CALIBRATION_TAG_POSE, heights=(0.2,)),
+        viewpoints_above(CALIBRATION_TAG_POSE),
     )
     error = invert_transform(twin.calibration.ee_from_camera) @ calibration.ee_from_camera
-    assert np.linalg.norm(error[:3, 3]) < 0.002 and np.degrees(rotation_angle(error[:3, :3])) < 0.5
-    assert result.position_residual_mm < 2.0 and calibration.source["views"] == 5
+    assert np.linalg.norm(error[:3, 3]) < 0.001 and np.degrees(rotation_angle(error[:3, :3])) < 0.2
+    assert result.reprojection_rms_px < 0.5 and calibration.source["views"] >= 6
 
 
 def test_a_robot_error_ends_the_episode_cleanly(tmp_path):

@@ -170,19 +170,29 @@ def test_euler_angles_match_the_sim():
 
 # -- calibration ------------------------------------------------------------------------------
 def test_hand_eye_from_a_known_tag_recovers_the_camera(tmp_path):
+    """Synthetic views of a tag at a known pose, corners with 0.2 px of noise: the fit finds the camera."""
+    import cv2
+
+    from torchrl_demoaug.perception.detection import TagDetection, tag_corners
+
     rng = np.random.default_rng(0)
     ee_from_camera = make_transform(rotation_from_vector([0.05, 0.02, 1.5]), [0.06, 0.0, -0.07])
-    base_from_tag = make_transform(np.diag([1.0, -1.0, -1.0]), [0.6, 0.05, 0.0])
-    ee_poses, tag_views = [], []
-    for _ in range(6):
-        base_from_ee = make_transform(np.diag([1.0, -1.0, -1.0]), [0.58, 0.05, 0.25] + rng.normal(0, 0.03, 3))
+    base_from_tag = make_transform(np.diag([1.0, -1.0, -1.0]), [0.62, 0.05, 0.0])
+    solver = TagDetector(INTRINSICS, 0.032)
+    ee_poses, views = [], []
+    for dx, dy, z in [(0, 0, 0.2), (0.06, 0, 0.2), (-0.06, 0, 0.2), (0, 0.06, 0.26), (0, -0.06, 0.26), (0, 0, 0.26)]:
+        base_from_ee = make_transform(np.diag([1.0, -1.0, -1.0]), [0.58 + dx, 0.05 + dy, z])
         camera_from_tag = invert_transform(base_from_ee @ ee_from_camera) @ base_from_tag
-        camera_from_tag[:3, 3] += rng.normal(0, 0.0005, 3)  # half a millimetre of detection noise
+        rvec, _ = cv2.Rodrigues(camera_from_tag[:3, :3])
+        pixels, _ = cv2.projectPoints(tag_corners(0.032), rvec, camera_from_tag[:3, 3], INTRINSICS.matrix, None)
+        pixels = pixels.reshape(4, 2) + rng.normal(0, 0.2, (4, 2))
+        pose, error = solver.solve_pose(pixels, 0.032)
         ee_poses.append(base_from_ee)
-        tag_views.append(camera_from_tag)
-    result = hand_eye_from_known_tag(ee_poses, tag_views, base_from_tag)
-    assert np.linalg.norm(result.ee_from_camera[:3, 3] - ee_from_camera[:3, 3]) < 0.001
-    assert 0.0 < result.position_residual_mm < 2.0
+        views.append(TagDetection(0, pixels, 100.0, 0, pose, error))
+    result = hand_eye_from_known_tag(ee_poses, views, base_from_tag, 0.032, INTRINSICS)
+    error = invert_transform(ee_from_camera) @ result.ee_from_camera
+    assert np.linalg.norm(error[:3, 3]) < 0.001 and np.degrees(rotation_angle(error[:3, :3])) < 0.2
+    assert 0.0 < result.reprojection_rms_px < 0.5
 
     saved = CameraCalibration(INTRINSICS, result.ee_from_camera, {"views": 6}).save(tmp_path / "calibration.json")
     loaded = CameraCalibration.load(saved)

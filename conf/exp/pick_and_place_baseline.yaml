@@ -2,3 +2,4 @@
 # Pick-and-place, DDPG + HER
 defaults:
   - override /env: pick_and_place
+name: pick_and_place_baseline

@@ -3,3 +3,4 @@
 defaults:
   - override /env: pick_and_place
   - override /demo: generated_successes
+name: pick_and_place_generated_successes

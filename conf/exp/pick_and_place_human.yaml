@@ -3,3 +3,4 @@
 defaults:
   - override /env: pick_and_place
   - override /demo: human
+name: pick_and_place_human

@@ -4,3 +4,4 @@ defaults:
   - override /env: pick_and_place
   - override /demo: human
   - override /buffer: no_her
+name: pick_and_place_human_no_her

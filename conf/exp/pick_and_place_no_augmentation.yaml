@@ -3,3 +3,4 @@
 defaults:
   - override /env: pick_and_place
   - override /demo: no_augmentation
+name: pick_and_place_no_augmentation

@@ -3,3 +3,4 @@
 defaults:
   - override /env: pick_and_place
   - override /demo: non_human
+name: pick_and_place_non_human

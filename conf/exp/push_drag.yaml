@@ -5,3 +5,4 @@ defaults:
   - override /demo: human
 demo:
   name: push_drag
+name: push_drag

@@ -6,3 +6,4 @@ defaults:
   - override /buffer: no_her
 demo:
   name: push_drag
+name: push_drag_no_her

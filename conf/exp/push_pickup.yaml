@@ -5,3 +5,4 @@ defaults:
   - override /demo: human
 demo:
   name: push_pickup
+name: push_pickup

@@ -3,3 +3,4 @@
 defaults:
   - override /env: stack
 epochs: 300
+name: stack_baseline

@@ -4,3 +4,4 @@ defaults:
   - override /env: stack
   - override /demo: human
 epochs: 300
+name: stack_human

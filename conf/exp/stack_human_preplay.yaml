@@ -5,3 +5,4 @@ defaults:
   - override /demo: human
   - override /preplay: demo
 epochs: 300
+name: stack_human_preplay

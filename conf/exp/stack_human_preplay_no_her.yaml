@@ -6,3 +6,4 @@ defaults:
   - override /preplay: demo
   - override /buffer: no_her
 epochs: 300
+name: stack_human_preplay_no_her

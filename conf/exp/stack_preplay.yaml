@@ -4,3 +4,4 @@ defaults:
   - override /env: stack
   - override /preplay: demo
 epochs: 300
+name: stack_preplay

@@ -1,4 +1,4 @@
 wandb: true
 mode: offline          # `wandb sync <run>/wandb/offline-run-*` uploads later; online needs a login
 project: torchrl-demoaug
-exp_name: ${env.task}_${demo.source}_seed${seed}
+exp_name: ${name}_seed${seed}

@@ -2,8 +2,8 @@
 
 Lay a tag flat at a measured place on the table (its pose in the sim world
 frame: ``world_from_tag``), then the robot visits a few poses above it with
-the locked orientation; each view where the tag is detected gives an
-estimate of the camera's pose in the end-effector frame
+the locked orientation; the views where the tag is detected give
+the camera's pose in the end-effector frame
 (perception.calibration.hand_eye_from_known_tag). The result and its residual
 are written to a calibration file that the hardware env loads.
 """
@@ -27,11 +27,13 @@ MIN_VIEWS = 3
 SETTLE_PERIODS = 5  # control periods to wait after a motion before the frame is used
 
 
-def viewpoints_above(world_from_tag: np.ndarray, heights=(0.2, 0.28), spread: float = 0.03) -> list[np.ndarray]:
+def viewpoints_above(world_from_tag: np.ndarray, heights=(0.2, 0.26), spread: float = 0.06) -> list[np.ndarray]:
     """End-effector positions (world frame) around and above the tag, from where the wrist camera sees it.
 
     The wrist camera sits ahead of the hand (along +x) and looks slightly
-    forward, so the hand stays a little behind the tag.
+    forward, so the hand stays a little behind the tag. Views from different
+    sides and heights make the fit well conditioned (from one spot, a tag's
+    tilt is poorly known).
     """
     x, y, z = world_from_tag[:3, 3]
     offsets = [(0.0, 0.0), (spread, 0.0), (-spread, 0.0), (0.0, spread), (0.0, -spread)]
@@ -63,7 +65,7 @@ def calibrate_hand_eye(
     if not operator.confirm_start(f"Calibration: the arm will visit {plan} (world frame, m) above tag {tag_id}."):
         raise RuntimeError("the operator did not confirm the calibration; nothing moved")
     detector = TagDetector(camera.intrinsics, tag_size)
-    ee_poses, tag_poses = [], []
+    ee_poses, views = [], []
     for position in viewpoints:
         robot.move_ee(np.asarray(position, dtype=np.float64) - np.asarray(base_in_world))
         for _ in range(max(1, round(move_timeout / control_period))):
@@ -79,12 +81,12 @@ def calibrate_hand_eye(
         detections = [d for d in detector.detect(camera.read().rgb) if d.tag_id == tag_id]
         if detections:
             ee_poses.append(state.base_from_ee)
-            tag_poses.append(detections[0].camera_from_tag)
+            views.append(detections[0])
         else:
             operator.tell(f"tag {tag_id} not seen from {np.round(position, 3).tolist()}")
     if len(ee_poses) < MIN_VIEWS:
         raise RuntimeError(f"tag {tag_id} was seen from {len(ee_poses)} poses; the calibration needs {MIN_VIEWS}")
-    result = hand_eye_from_known_tag(ee_poses, tag_poses, base_from_tag)
+    result = hand_eye_from_known_tag(ee_poses, views, base_from_tag, tag_size, camera.intrinsics)
     calibration = CameraCalibration(
         intrinsics=camera.intrinsics,
         ee_from_camera=result.ee_from_camera,
@@ -94,8 +96,9 @@ def calibrate_hand_eye(
             "tag_size": tag_size,
             "world_from_tag": np.asarray(world_from_tag).tolist(),
             "views": len(ee_poses),
-            "position_residual_mm": result.position_residual_mm,
-            "rotation_residual_deg": result.rotation_residual_deg,
+            "reprojection_rms_px": result.reprojection_rms_px,
+            "single_view_position_spread_mm": result.position_spread_mm,
+            "single_view_rotation_spread_deg": result.rotation_spread_deg,
         },
     )
     return calibration, result

@@ -60,3 +60,26 @@ def load_checkpoint(path: Path, replay_buffer) -> dict:
     state = torch.load(Path(path) / STATE_FILE, weights_only=False)
     replay_buffer.loads(Path(path) / "buffer")
     return state
+
+
+def load_policy(run_dir: Path, device: str = "cpu"):
+    """The deterministic policy (normaliser + actor) of a run's last checkpoint.
+
+    Returns ``(policy, config, epoch)``; ``policy`` is a TensorDictModule reading
+    ``observation`` and ``desired_goal`` and writing ``action``: it runs on the
+    simulated and on the hardware env alike.
+    """
+    from omegaconf import OmegaConf
+
+    from torchrl_demoaug.learner.agent import make_agent
+
+    checkpoint = find_checkpoint(run_dir)
+    if checkpoint is None:
+        raise FileNotFoundError(f"{run_dir} has no checkpoint: pass the directory of a training run")
+    state = torch.load(checkpoint / STATE_FILE, map_location=device, weights_only=False)
+    cfg = OmegaConf.create(state["config"])
+    dims = state["dims"]
+    agent = make_agent(dims["obs"], dims["goal"], dims["action"], cfg.algo)
+    agent.normalizer.load_state_dict(state["normalizer"])
+    agent.actor.load_state_dict(state["actor"])
+    return agent.to(device).policy, cfg, state["epoch"]

@@ -28,6 +28,11 @@ _PUPIL_TO_OPENCV_PIXELS = -0.5
 _UNIT_CORNERS = np.array([[-0.5, 0.5, 0.0], [0.5, 0.5, 0.0], [0.5, -0.5, 0.0], [-0.5, -0.5, 0.0]])
 
 
+def tag_corners(tag_size: float) -> np.ndarray:
+    """The four corners ``[4, 3]`` of a tag in its own frame, in the detector's order."""
+    return _UNIT_CORNERS * tag_size
+
+
 @dataclass(frozen=True)
 class TagDetection:
     tag_id: int
@@ -97,7 +102,7 @@ class TagDetector:
 
     def solve_pose(self, corners: np.ndarray, tag_size: float) -> tuple[np.ndarray, float] | None:
         """``(camera_from_tag, rms reprojection error)`` of a square tag from its four corners, or None."""
-        object_points = _UNIT_CORNERS * tag_size
+        object_points = tag_corners(tag_size)
         matrix, distortion = self.intrinsics.matrix, self.intrinsics.distortion_coefficients
         ok, rvec, tvec = cv2.solvePnP(object_points, corners, matrix, distortion, flags=cv2.SOLVEPNP_IPPE_SQUARE)
         if not ok:

@@ -1,0 +1,48 @@
+"""The safety pieces on their own: target limits, Ctrl-C handling, the operator's consent."""
+
+import os
+import signal
+
+import numpy as np
+import pytest
+
+from torchrl_demoaug.hardware import ConsoleOperator, OperatorInterrupt, SafetyLimits
+
+
+def test_targets_are_speed_capped_then_clipped_into_the_box():
+    limits = SafetyLimits(workspace_min=(-0.2, -0.2, 0.01), workspace_max=(0.2, 0.2, 0.3), max_ee_speed=0.25)
+    here = np.array([0.0, 0.0, 0.29])
+    target, limited = limits.step_target(here, here + [0.05, 0.0, 0.0], period=0.04)
+    assert limited and np.allclose(target, [0.01, 0.0, 0.29])  # 0.25 m/s * 40 ms
+    target, limited = limits.step_target(here, here + [0.0, 0.0, 0.005], period=0.04)
+    assert limited and np.isclose(target[2], 0.3)  # speed fine, but above the lid
+    target, limited = limits.step_target(here, here + [0.0, 0.004, -0.003], period=0.04)
+    assert not limited and np.allclose(target, here + [0.0, 0.004, -0.003])
+    outside = np.array([0.5, 0.0, 0.5])  # an arm found outside the box is only ever sent back into it
+    assert limits.contains(limits.step_target(outside, outside, period=0.04)[0])
+
+
+def test_a_box_without_volume_is_refused():
+    with pytest.raises(ValueError, match="min < max"):
+        SafetyLimits(workspace_min=(0.0, 0.0, 0.1), workspace_max=(0.1, 0.1, 0.1))
+
+
+def test_first_ctrl_c_asks_to_stop_second_aborts():
+    interrupt = OperatorInterrupt()
+    with interrupt.installed():
+        os.kill(os.getpid(), signal.SIGINT)
+        assert interrupt.requested and interrupt.reason == "Ctrl-C"
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_the_console_operator_moves_only_on_yes():
+    answers = iter(["yes", "y", "", "YES "])
+    operator = ConsoleOperator(input_function=lambda prompt: next(answers), print_function=lambda message: None)
+    assert [operator.confirm_start("plan") for _ in range(4)] == [True, False, False, True]
+
+    def no_terminal(prompt):
+        raise EOFError
+
+    assert not ConsoleOperator(input_function=no_terminal).confirm_recovery("reflex")
