@@ -24,6 +24,6 @@
     <geom name="floor" type="plane" size="2 2 0.1" pos="0 0 -0.4" material="floor" contype="0" conaffinity="0"/>
     <geom name="table" type="box" size="0.55 0.35 0.2" pos="-0.3 0 -0.2" material="table" friction="0.5 0.005 0.0001"/>
     <frame name="robot_base" pos="-0.6 0 0"/>
-    <camera name="front" pos="0.6 -0.75 0.65" xyaxes="0.684 0.730 0 -0.350 0.328 0.877" fovy="55"/>
+    <camera name="front" pos="0.5 -0.6 0.5" xyaxes="0.695 0.719 0 -0.332 0.322 0.887" fovy="50"/>
   </worldbody>
 </mujoco>

@@ -107,6 +107,8 @@ def test_a_perceiving_policy_pushes_a_block_in_the_twin():
 
 def test_a_block_taken_away_stops_the_episode():
     env, twin = make_twin_env("push", max_episode_steps=30)
+    in_view = np.array([[0.08, 0.0, 0.02]])  # the start pose's camera sees it
+    twin.operator.rearrange = lambda: twin.sim.reset_world(0, in_view, np.array([[0.0, 0.1, 0.02]]))
     try:
         td = env.reset()
         zero = torch.zeros(1, 4)

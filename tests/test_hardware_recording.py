@@ -76,7 +76,7 @@ def test_a_teleoperated_demonstration_is_saved_in_the_demo_format(tmp_path):
         z = loaded.waypoints[:, 2]
         assert (np.diff(z[:4]) < 0).all() and (np.diff(z[5:8]) > 0).all()  # down, then up
         assert loaded.segments == {"z_start": 4}
-        truth = twin.sim.goals[0]
+        truth = twin.sim.goals[0, 0]
         assert np.linalg.norm(loaded.goals[0, :2] - truth[:2]) < 0.003  # the goal came from the goal tag
         assert loaded.source["stop_reason"] == "finished by the operator"
     finally:

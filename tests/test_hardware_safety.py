@@ -11,10 +11,10 @@ from torchrl_demoaug.hardware import ConsoleOperator, OperatorInterrupt, SafetyL
 
 def test_targets_are_speed_capped_then_clipped_into_the_box():
     limits = SafetyLimits(workspace_min=(-0.2, -0.2, 0.01), workspace_max=(0.2, 0.2, 0.3), max_ee_speed=0.25)
-    here = np.array([0.0, 0.0, 0.29])
+    here = np.array([0.0, 0.0, 0.295])
     target, limited = limits.step_target(here, here + [0.05, 0.0, 0.0], period=0.04)
-    assert limited and np.allclose(target, [0.01, 0.0, 0.29])  # 0.25 m/s * 40 ms
-    target, limited = limits.step_target(here, here + [0.0, 0.0, 0.005], period=0.04)
+    assert limited and np.allclose(target, [0.01, 0.0, 0.295])  # 0.25 m/s * 40 ms
+    target, limited = limits.step_target(here, here + [0.0, 0.0, 0.008], period=0.04)
     assert limited and np.isclose(target[2], 0.3)  # speed fine, but above the lid
     target, limited = limits.step_target(here, here + [0.0, 0.004, -0.003], period=0.04)
     assert not limited and np.allclose(target, here + [0.0, 0.004, -0.003])

@@ -18,7 +18,7 @@ def evaluate(env, policy, device="cpu") -> float:
 
 
 @torch.no_grad()
-def record_video(env, policy, path: Path, camera: str = "front", size=(480, 360), fps: int = 25) -> Path:
+def record_video(env, policy, path: Path, camera: str = "front", size=(512, 384), fps: int = 25) -> Path:
     """An mp4 of one deterministic episode in world 0 of ``env``."""
     import imageio
 
