@@ -20,6 +20,10 @@ noise:                      # OU noise, drawn per episode (the authors' ranges)
   sigma: [0.0, 0.3]
   theta: [0.1, 0.5]
   dt: 0.01
+tracking:                   # eq. 4: action = gain * (target - [ee, width]) + noise (docs/DEMOS.md)
+  position_gain: 10.0       # the authors'
+  gripper_gain: 10.0        # the authors' 0.7 gives no grip in our gripper
+  gripper_delay: 2          # steps the width target lags the position target
 out_dir: outputs/demo_buffers/${task}   # the buffer goes here; the preview beside it
 preview:
   paths: 20                 # generated paths drawn next to the recorded one (0: no plot)

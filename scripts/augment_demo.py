@@ -111,7 +111,9 @@ def main(cfg: DictConfig) -> None:
     demo = load_demo(cfg)
     noise = NoiseRanges(tuple(cfg.noise.sigma), tuple(cfg.noise.theta), cfg.noise.dt)
     sim = TaskSimulation(make_task(cfg.task), num_worlds=cfg.num_worlds, seed=cfg.seed, num_threads=cfg.num_threads)
-    augmenter = DemoAugmenter(sim, demo, noise, seed=cfg.seed)
+    track = cfg.tracking
+    gains = np.array([track.position_gain] * 3 + [track.gripper_gain])
+    augmenter = DemoAugmenter(sim, demo, noise, seed=cfg.seed, gains=gains, gripper_delay=track.gripper_delay)
     print(f"demo: {demo.source.get('file', demo.source.get('kind'))} ({demo.n_frames} waypoints), task {cfg.task}")
 
     start = time.perf_counter()

@@ -85,12 +85,13 @@ def tracking_variants(attempts: int, num_worlds: int, seed: int) -> None:
         "project (gripper gain 10, delay 2, project z offsets)": (TRACKING_GAINS, GRIPPER_DELAY_STEPS, False),
         "authors' gripper gain 0.7": (AUTHORS_GAINS, GRIPPER_DELAY_STEPS, False),
         "no gripper delay": (TRACKING_GAINS, 0, False),
+        "position gain 20 (not the default)": (np.array([20.0, 20.0, 20.0, TRACKING_GAINS[3]]), GRIPPER_DELAY_STEPS, False),
         "authors' z offsets": (TRACKING_GAINS, GRIPPER_DELAY_STEPS, True),
         "all authors' settings": (AUTHORS_GAINS, 0, True),
     }
     print("| demo | tracking | attempts | success share |")
     print("|---|---|---|---|")
-    for name in ("pick_and_place", "stack"):
+    for name in SHIPPED_DEMOS:
         recording = SHIPPED_DEMOS[name]
         for label, (gains, delay, authors_offset) in variants.items():
             offset = recording.authors_z_offset if authors_offset else recording.z_offset

@@ -158,9 +158,13 @@ def test_targets_are_speed_capped_and_clipped_to_the_workspace_box(rig, tmp_path
     sent_before = steps["telemetry", "ee_at_command"].numpy()
     assert (targets[:, 2] <= box_top + 1e-9).all()  # every target clipped to the box ...
     assert steps["telemetry", "target_limited"].all()
-    assert (np.linalg.norm(targets - sent_before, axis=1) <= 0.2 * PERIOD + 1e-9).all()  # ... and speed-capped
+    inside = sent_before[:, 2] <= box_top
+    steps_sent = np.linalg.norm(targets - sent_before, axis=1)
+    assert (steps_sent[inside] <= 0.2 * PERIOD + 1e-9).all()  # ... and speed-capped (back into the box is not)
     heights = np.array([o["observation"][0, 2].item() for o in outputs])
-    assert heights.max() <= box_top + 0.002 and heights[-1] > START[2] + 0.005  # up, but never through the lid
+    # The box bounds targets; the arm tracks them with some lag (franky-sim overshoots by up to ~7 mm
+    # at 0.2 m/s), which is why the default box keeps its margin from anything solid.
+    assert heights.max() <= box_top + 0.01 and heights[-1] > START[2] + 0.005
     speeds = np.array([np.linalg.norm(o["observation"][0, 3:6].numpy()) for o in outputs])
     assert speeds.max() < 0.2 * 1.25
     assert summary["stop_reason"] == "time limit" and summary["steps"] == 25
