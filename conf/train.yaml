@@ -7,6 +7,7 @@ defaults:
   - preplay: none
   - logger: default
   - scale: paper
+  - collector: direct
   - _self_
 
 name: ${env.task}_${demo.source}   # label of the experiment in logs and plots (presets set their own)

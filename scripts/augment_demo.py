@@ -69,7 +69,9 @@ def plot_paths(demo: Demonstration, episodes: TensorDict, n_paths: int, path: Pa
     generated = fig.add_subplot(1, 2, 2, projection="3d")
     n_obj = len(demo.object_starts)
     for k in range(min(n_paths, episodes.batch_size[0])):
-        ee = np.concatenate([episodes["observation"][k, :, :3].numpy(), episodes["next", "observation"][k, -1:, :3].numpy()])
+        ee = np.concatenate(
+            [episodes["observation"][k, :, :3].numpy(), episodes["next", "observation"][k, -1:, :3].numpy()]
+        )
         (line,) = generated.plot(*ee.T, lw=0.8)
         starts = episodes["achieved_goal"][k, 0].numpy().reshape(n_obj, 3)
         goals = episodes["desired_goal"][k, 0].numpy().reshape(n_obj, 3)

@@ -7,10 +7,11 @@
 
 Prints markdown tables for docs/BENCHMARKS.md. Success share = successful
 attempts / attempts, every attempt drawn from the task's own start and goal
-distribution. Speed: successful pick-and-place episodes per second of
-wall-clock generation (resets and episode assembly included), median of
-repeats, next to the env's raw steps per second (zero actions) measured in
-the same run with the same number of worlds.
+distribution. Speed: successful pick-and-place episodes generated per
+second of wall-clock generation (resets and episode assembly included),
+median of repeats, next to the env's raw steps per second with zero
+actions (no contacts, so faster than a generation step) measured in the
+same run with the same number of worlds.
 """
 
 from __future__ import annotations
@@ -85,7 +86,11 @@ def tracking_variants(attempts: int, num_worlds: int, seed: int) -> None:
         "project (gripper gain 10, delay 2, project z offsets)": (TRACKING_GAINS, GRIPPER_DELAY_STEPS, False),
         "authors' gripper gain 0.7": (AUTHORS_GAINS, GRIPPER_DELAY_STEPS, False),
         "no gripper delay": (TRACKING_GAINS, 0, False),
-        "position gain 20 (not the default)": (np.array([20.0, 20.0, 20.0, TRACKING_GAINS[3]]), GRIPPER_DELAY_STEPS, False),
+        "position gain 20 (not the default)": (
+            np.array([20.0, 20.0, 20.0, TRACKING_GAINS[3]]),
+            GRIPPER_DELAY_STEPS,
+            False,
+        ),
         "authors' z offsets": (TRACKING_GAINS, GRIPPER_DELAY_STEPS, True),
         "all authors' settings": (AUTHORS_GAINS, 0, True),
     }
@@ -103,7 +108,10 @@ def tracking_variants(attempts: int, num_worlds: int, seed: int) -> None:
             while augmenter.attempts < attempts:
                 augmenter.run_batch()
             sim.close()
-            print(f"| {name} | {label} | {augmenter.attempts} | {augmenter.successes / augmenter.attempts:.3f} |", flush=True)
+            print(
+                f"| {name} | {label} | {augmenter.attempts} | {augmenter.successes / augmenter.attempts:.3f} |",
+                flush=True,
+            )
     print()
 
 
@@ -120,24 +128,29 @@ def env_steps_per_second(task: str, num_worlds: int, steps: int = 200) -> float:
 
 
 def speed(worlds: list[int], n_success: int, repeats: int, seed: int) -> None:
+    """Successful episodes generated per second (every success found counts, also those past ``n_success``)."""
     demo = load_shipped("pick_and_place")
-    print("| num_worlds | successful episodes/s (median) | runs | generation env steps/s | raw env steps/s |")
-    print("|---|---|---|---|---|")
+    print(
+        "| num_worlds | successful episodes/s (median) | attempts/s | generation env steps/s | "
+        "raw env steps/s (zero actions) | runs |"
+    )
+    print("|---|---|---|---|---|---|")
     for n in worlds:
-        rates, step_rates, raw = [], [], []
+        rates, attempt_rates, raw = [], [], []
         for r in range(repeats):
             sim = TaskSimulation(make_task("pick_and_place"), num_worlds=n, seed=seed + r)
             augmenter = DemoAugmenter(sim, demo, NoiseRanges(), seed=seed + r)
             start = time.perf_counter()
-            episodes = augmenter.collect(n_success)
+            augmenter.collect(n_success)
             elapsed = time.perf_counter() - start
             sim.close()
-            rates.append(episodes.batch_size[0] / elapsed)
-            step_rates.append(augmenter.attempts * sim.task.max_episode_steps / elapsed)
+            rates.append(augmenter.successes / elapsed)
+            attempt_rates.append(augmenter.attempts / elapsed)
             raw.append(env_steps_per_second("pick_and_place", n))
+        steps = make_task("pick_and_place").max_episode_steps
         print(
-            f"| {n} | {statistics.median(rates):.1f} | {repeats} x {n_success} | "
-            f"{statistics.median(step_rates):.0f} | {statistics.median(raw):.0f} |",
+            f"| {n} | {statistics.median(rates):.1f} | {statistics.median(attempt_rates):.1f} | "
+            f"{statistics.median(attempt_rates) * steps:.0f} | {statistics.median(raw):.0f} | {repeats} x {n_success} |",
             flush=True,
         )
     print()
@@ -148,7 +161,7 @@ def main() -> None:
     parser.add_argument("--attempts", type=int, default=256, help="attempts per demo and noise level")
     parser.add_argument("--num-worlds", type=int, default=64)
     parser.add_argument("--speed-worlds", type=int, nargs="+", default=[32, 64])
-    parser.add_argument("--speed-episodes", type=int, default=200, help="successful episodes per speed run")
+    parser.add_argument("--speed-episodes", type=int, default=240, help="successful episodes per speed run")
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--skip-shares", action="store_true")

@@ -18,33 +18,33 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco loads: the twins render offscreen
 
-import json  # noqa: E402
-from contextlib import ExitStack  # noqa: E402
-from dataclasses import dataclass  # noqa: E402
-from pathlib import Path  # noqa: E402
+import json
+from contextlib import ExitStack
+from dataclasses import dataclass
+from pathlib import Path
 
-import hydra  # noqa: E402
-import numpy as np  # noqa: E402
-from hydra.utils import instantiate  # noqa: E402
-from omegaconf import DictConfig, OmegaConf  # noqa: E402
-from torchrl.collectors import Collector  # noqa: E402
-from torchrl.envs.utils import ExplorationType  # noqa: E402
+import hydra
+import numpy as np
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+from torchrl.collectors import Collector
+from torchrl.envs.utils import ExplorationType
 
-from torchrl_demoaug.hardware.calibration_procedure import calibrate_hand_eye, viewpoints_above  # noqa: E402
-from torchrl_demoaug.hardware.camera import CameraSource  # noqa: E402
-from torchrl_demoaug.hardware.env import FrankaHardwareEnv, HardwareEnvConfig, sim_start_ee_position  # noqa: E402
-from torchrl_demoaug.hardware.goals import FixedGoals, GoalTag  # noqa: E402
-from torchrl_demoaug.hardware.interrupt import OperatorInterrupt  # noqa: E402
-from torchrl_demoaug.hardware.operator import ConsoleOperator, Operator  # noqa: E402
-from torchrl_demoaug.hardware.policy_loading import load_policy  # noqa: E402
-from torchrl_demoaug.hardware.recording import EpisodeRecorder  # noqa: E402
-from torchrl_demoaug.hardware.robot_driver import RobotDriver  # noqa: E402
-from torchrl_demoaug.hardware.safety import SafetyLimits  # noqa: E402
-from torchrl_demoaug.hardware.tag_scene import tag_lying_on_table  # noqa: E402
-from torchrl_demoaug.perception.calibration import CameraCalibration  # noqa: E402
-from torchrl_demoaug.perception.cube_tags import TagLayout  # noqa: E402
-from torchrl_demoaug.perception.transforms import invert_transform, rotation_angle  # noqa: E402
-from torchrl_demoaug.tasks import Task, make_task  # noqa: E402
+from torchrl_demoaug.hardware.calibration_procedure import calibrate_hand_eye, viewpoints_above
+from torchrl_demoaug.hardware.camera import CameraSource
+from torchrl_demoaug.hardware.env import FrankaHardwareEnv, HardwareEnvConfig, sim_start_ee_position
+from torchrl_demoaug.hardware.goals import FixedGoals, GoalTag
+from torchrl_demoaug.hardware.interrupt import OperatorInterrupt
+from torchrl_demoaug.hardware.operator import ConsoleOperator, Operator
+from torchrl_demoaug.hardware.policy_loading import load_policy
+from torchrl_demoaug.hardware.recording import EpisodeRecorder
+from torchrl_demoaug.hardware.robot_driver import RobotDriver
+from torchrl_demoaug.hardware.safety import SafetyLimits
+from torchrl_demoaug.hardware.tag_scene import tag_lying_on_table
+from torchrl_demoaug.perception.calibration import CameraCalibration
+from torchrl_demoaug.perception.cube_tags import TagLayout
+from torchrl_demoaug.perception.transforms import invert_transform, rotation_angle
+from torchrl_demoaug.tasks import Task, make_task
 
 
 @dataclass
@@ -86,7 +86,9 @@ def open_rig(cfg: DictConfig, task: Task, stack: ExitStack) -> Rig:
             grasp_force=hardware.grasp_force,
         )
         stack.callback(driver.close)
-        camera = RealSenseCamera(hardware.camera.width, hardware.camera.height, hardware.camera.fps, hardware.camera.serial)
+        camera = RealSenseCamera(
+            hardware.camera.width, hardware.camera.height, hardware.camera.fps, hardware.camera.serial
+        )
         stack.callback(camera.close)
         calibration = CameraCalibration.load(hardware.calibration_file) if hardware.calibration_file else None
         return Rig(driver, camera, calibration, ConsoleOperator())
@@ -119,7 +121,9 @@ def open_rig(cfg: DictConfig, task: Task, stack: ExitStack) -> Rig:
     raise ValueError(f"unknown hardware kind {hardware.kind!r}: real, franky_sim or mujoco")
 
 
-def make_env(cfg: DictConfig, task: Task, rig: Rig, interrupt: OperatorInterrupt, max_steps: int | None) -> FrankaHardwareEnv:
+def make_env(
+    cfg: DictConfig, task: Task, rig: Rig, interrupt: OperatorInterrupt, max_steps: int | None
+) -> FrankaHardwareEnv:
     if rig.calibration is None:
         raise ValueError("no camera calibration: run mode=calibrate and set hardware.calibration_file")
     layout = _layout(cfg, task)
@@ -194,7 +198,7 @@ def teleoperate(cfg: DictConfig, env: FrankaHardwareEnv) -> dict:
 
 def calibrate(cfg: DictConfig, rig: Rig, interrupt: OperatorInterrupt) -> dict:
     world_from_tag = _calibration_tag_pose(cfg)
-    calibration, result = calibrate_hand_eye(
+    calibration, _ = calibrate_hand_eye(
         rig.driver,
         rig.camera,
         rig.operator,
@@ -230,7 +234,9 @@ def main(cfg: DictConfig) -> None:
                 max_steps = cfg.teleop.max_steps if cfg.mode == "teleop" else cfg.max_episode_steps
                 env = make_env(cfg, task, rig, interrupt, max_steps)
                 stack.callback(env.close)
-                report = evaluate(env, make_policy(cfg), cfg.episodes) if cfg.mode == "evaluate" else teleoperate(cfg, env)
+                report = (
+                    evaluate(env, make_policy(cfg), cfg.episodes) if cfg.mode == "evaluate" else teleoperate(cfg, env)
+                )
             else:
                 raise ValueError(f"unknown mode {cfg.mode!r}: evaluate, teleop or calibrate")
     (Path(cfg.output_dir) / "report.json").write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")

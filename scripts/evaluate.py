@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from omegaconf import OmegaConf
+
 from torchrl_demoaug.envs import PandaEnv
 from torchrl_demoaug.learner.checkpoint import load_policy
 from torchrl_demoaug.learner.evaluation import evaluate, record_video
@@ -26,6 +28,7 @@ def main() -> None:
     args = parser.parse_args()
 
     policy, cfg, epoch = load_policy(args.run_dir)
+    cfg = OmegaConf.create(cfg)
     env = PandaEnv(cfg.env.task, num_worlds=args.episodes, seed=args.seed)
     success = evaluate(env, policy)
     print(f"{cfg.env.task}: success {success:.3f} over {args.episodes} episodes (checkpoint of epoch {epoch})")

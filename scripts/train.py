@@ -26,13 +26,16 @@ from tqdm import tqdm
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.learner.agent import make_agent
 from torchrl_demoaug.learner.checkpoint import find_checkpoint, load_checkpoint, rng_state, save_checkpoint, set_rng_state
-from torchrl_demoaug.learner.demo_sources import GeneratedSuccesses, initial_demo_episodes
+from torchrl_demoaug.demos.generated import GeneratedSuccesses
+from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.learner.demo_sources import initial_demo_episodes
 from torchrl_demoaug.learner.evaluation import evaluate, record_video
 from torchrl_demoaug.learner.factories import (
     make_buffer, make_collector, make_eval_env, make_loss, make_train_env, validate,
 )
 from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger
 from torchrl_demoaug.learner.replay import episodes_for_storage
+from torchrl_demoaug.tasks import make_task
 
 log = logging.getLogger("train")
 OmegaConf.register_new_resolver("resume_or", lambda resume, default: resume if resume else default, replace=True)
@@ -67,13 +70,14 @@ def main(cfg: DictConfig) -> float:
     env, eval_env = make_train_env(cfg), make_eval_env(cfg)
     obs_dim = env.observation_spec["observation"].shape[-1]
     goal_dim = env.observation_spec["desired_goal"].shape[-1]
-    agent = make_agent(obs_dim, goal_dim, env.action_spec.shape[-1], cfg.algo, seed=cfg.seed).to(device)
+    agent = make_agent(obs_dim, goal_dim, env.action_spec.shape[-1], cfg.algo).to(device)
     loss, target_update, optimizer = make_loss(cfg, agent, env)
     buffer = make_buffer(cfg, env)
     generated = None
     if cfg.demo.source == "generated_successes":
         noise = NoiseRanges(sigma=tuple(cfg.demo.noise.sigma), theta=tuple(cfg.demo.noise.theta))
-        generated = GeneratedSuccesses(cfg.env.task, cfg.demo.per_success, cfg.demo.num_worlds, noise, cfg.seed)
+        generation_sim = TaskSimulation(make_task(cfg.env.task), num_worlds=cfg.demo.num_worlds, seed=cfg.seed)
+        generated = GeneratedSuccesses(generation_sim, noise, seed=cfg.seed)
 
     start_epoch, env_steps, wall_clock, run_id = 0, 0, 0.0, None
     checkpoint = find_checkpoint(run_dir) if resuming else None
@@ -81,7 +85,6 @@ def main(cfg: DictConfig) -> float:
         state = load_checkpoint(checkpoint, buffer)
         loss.load_state_dict(state["loss"])
         agent.normalizer.load_state_dict(state["normalizer"])
-        agent.exploration.generator.set_state(state["exploration_rng"])
         optimizer.load_state_dict(state["optimizer"])
         env.set_seed(state["env_seed"])
         set_rng_state(state["rng"])
@@ -105,12 +108,14 @@ def main(cfg: DictConfig) -> float:
         for _ in range(cycles):
             # collect: one episode in every world
             t0 = time.perf_counter()
-            collected = next(batches)
+            collected = next(batches).reshape(-1, env.task.max_episode_steps)  # [episodes, T]
             episodes = episodes_for_storage(collected)
             buffer.extend(episodes)
             agent.normalizer.update(episodes)
-            if generated is not None and (made := generated(collected)) is not None:
-                buffer.storage.add_demos(made)
+            if generated is not None and generated.add_episodes(collected):
+                made = generated.generate(cfg.demo.per_success, max_attempts=4 * cfg.demo.per_success)
+                if made is not None and made.shape[0]:
+                    buffer.storage.add_demos(made)
             train_success.append(collected["next", "is_success"][:, -1].float().mean().item())
             env_steps += episodes.numel()
             t1 = time.perf_counter()
@@ -124,6 +129,7 @@ def main(cfg: DictConfig) -> float:
                 optimizer.step()
                 losses.append(out.detach())
             target_update.step()
+            collector.update_policy_weights_()
             collect_time += t1 - t0
             update_time += time.perf_counter() - t1
             progress.update(1)
@@ -165,7 +171,6 @@ def main(cfg: DictConfig) -> float:
             "actor": agent.actor.state_dict(),
             "dims": {"obs": obs_dim, "goal": goal_dim, "action": env.action_spec.shape[-1]},
             "normalizer": agent.normalizer.state_dict(),
-            "exploration_rng": agent.exploration.generator.get_state(),
             "optimizer": optimizer.state_dict(),
             # the next epoch's episodes come from this seed: a resumed run collects fresh ones
             "env_seed": cfg.seed + 1000 * (epoch + 1),

@@ -48,7 +48,10 @@ def segment_demo(task: str) -> Demonstration:
     """A demo whose frames 0..F-1 map 1:1 on 20 steps and visit each block's recorded start and goal."""
     # Recorded spans wide enough that no draw of the task needs the |a| bound.
     if task == "stack":
-        starts, goals = np.array([[0.1, -0.15, 0.02], [0.1, 0.15, 0.02]]), np.array([[-0.1, 0.0, 0.02], [-0.1, 0.0, 0.06]])
+        starts, goals = (
+            np.array([[0.1, -0.15, 0.02], [0.1, 0.15, 0.02]]),
+            np.array([[-0.1, 0.0, 0.02], [-0.1, 0.0, 0.06]]),
+        )
     else:
         starts, goals = np.array([[0.1, 0.1, 0.02]]), np.array([[-0.1, -0.1, 0.12]])
     starts[:, :2] += RNG.uniform(-0.005, 0.005, (len(starts), 2))
@@ -116,7 +119,9 @@ def test_time_stretch_and_gripper_delay():
     a, b = axis_maps(demo, starts, goals)
     np.testing.assert_allclose(targets[:, 0, :2], a[:, 0, :2] * demo.waypoints[0, :2] + b[:, 0, :2])
     np.testing.assert_allclose(targets[:, -1, :2], a[:, 0, :2] * demo.waypoints[-1, :2] + b[:, 0, :2])
-    np.testing.assert_array_equal(targets[0, :, 3], demo.waypoints[np.floor(np.arange(50) * 382 / 49 + 0.5).astype(int), 3])
+    np.testing.assert_array_equal(
+        targets[0, :, 3], demo.waypoints[np.floor(np.arange(50) * 382 / 49 + 0.5).astype(int), 3]
+    )
     delayed = rescale(demo, starts, goals, n_steps=50)
     np.testing.assert_array_equal(delayed[:, GRIPPER_DELAY_STEPS:, 3], targets[:, :-GRIPPER_DELAY_STEPS, 3])
     np.testing.assert_array_equal(delayed[:, :, :3], targets[:, :, :3])
@@ -313,7 +318,9 @@ def test_episode_converts_with_commanded_width_and_lift_start(generated):
     assert demo.n_frames == 51 and demo.source["kind"] == "episode"
     np.testing.assert_array_equal(demo.waypoints[:50, :3], episode["observation"][:, :3].numpy())
     np.testing.assert_array_equal(demo.object_starts[0], episode["achieved_goal"][0].numpy())
-    commanded = np.clip(episode["observation"][:, 6].double().numpy() + 0.2 * episode["action"][:, 3].double().numpy(), 0, 0.08)
+    commanded = np.clip(
+        episode["observation"][:, 6].double().numpy() + 0.2 * episode["action"][:, 3].double().numpy(), 0, 0.08
+    )
     np.testing.assert_allclose(demo.waypoints[:50, 3], commanded)
     block_z = np.append(episode["achieved_goal"][:, 2].numpy(), episode["next", "achieved_goal"][-1, 2].numpy())
     z_start = demo.segments["z_start"]
@@ -330,7 +337,11 @@ def test_stack_switch_is_inferred_at_the_release():
     observation = np.zeros((frames, 31))
     observation[:, 6] = width
     demo = episode_to_demonstration(
-        {"observation": observation, "achieved_goal": np.hstack([bottom, top]), "desired_goal": [-0.1, 0, 0.02, -0.1, 0, 0.06]},
+        {
+            "observation": observation,
+            "achieved_goal": np.hstack([bottom, top]),
+            "desired_goal": [-0.1, 0, 0.02, -0.1, 0, 0.06],
+        },
         "stack",
     )
     assert demo.segments == {"switch": 14}

@@ -5,25 +5,22 @@ with SIGTERM; without franky-sim or franky-control installed they skip.
 """
 
 import os
+import signal
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import signal  # noqa: E402
-
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-import torch  # noqa: E402
-from torchrl.collectors import Collector  # noqa: E402
-from torchrl.envs.utils import ExplorationType, check_env_specs  # noqa: E402
+import numpy as np
+import pytest
+import torch
+from torchrl.collectors import Collector
+from torchrl.envs.utils import ExplorationType, check_env_specs
 
 pytest.importorskip("franky", reason="franky-control is not installed (pip install franky-control)")
-from torchrl_demoaug.hardware.franky_sim_server import FrankySimServer, franky_sim_available  # noqa: E402
+from torchrl_demoaug.hardware.franky_sim_server import FrankySimServer, franky_sim_available
 
 if not franky_sim_available():
     pytest.skip("franky-sim is not installed (pip install franky-sim)", allow_module_level=True)
 
-from torchrl_demoaug.envs import PandaEnv  # noqa: E402
-from torchrl_demoaug.hardware import (  # noqa: E402
+from torchrl_demoaug.envs import PandaEnv
+from torchrl_demoaug.hardware import (
     EpisodeRecorder,
     FrankaHardwareEnv,
     GoalTag,
@@ -33,13 +30,13 @@ from torchrl_demoaug.hardware import (  # noqa: E402
     load_episode,
     load_policy,
 )
-from torchrl_demoaug.hardware.calibration_procedure import calibrate_hand_eye, viewpoints_above  # noqa: E402
-from torchrl_demoaug.hardware.env import sim_start_ee_position  # noqa: E402
-from torchrl_demoaug.hardware.franky_driver import FrankyDriver  # noqa: E402
-from torchrl_demoaug.hardware.tag_scene import tag_lying_on_table  # noqa: E402
-from torchrl_demoaug.hardware.twins import FrankySimTwin  # noqa: E402
-from torchrl_demoaug.perception.transforms import invert_transform, rotation_angle  # noqa: E402
-from torchrl_demoaug.tasks import make_task  # noqa: E402
+from torchrl_demoaug.hardware.calibration_procedure import calibrate_hand_eye, viewpoints_above
+from torchrl_demoaug.hardware.env import sim_start_ee_position
+from torchrl_demoaug.hardware.franky_driver import FrankyDriver
+from torchrl_demoaug.hardware.tag_scene import tag_lying_on_table
+from torchrl_demoaug.hardware.twins import FrankySimTwin
+from torchrl_demoaug.perception.transforms import invert_transform, rotation_angle
+from torchrl_demoaug.tasks import make_task
 
 TASK = make_task("push")
 START = sim_start_ee_position(TASK)
@@ -56,7 +53,12 @@ def rig():
         driver = FrankyDriver(server.hostname, relative_dynamics_factor=0.5)
         # No survey pose (it costs a long reset motion per test): blocks are placed where the start pose sees them.
         twin = FrankySimTwin(
-            TASK, driver, START, goal_tag_id=GOAL_TAG, seed=0, calibration_tag=(CALIBRATION_TAG, 0.032, CALIBRATION_TAG_POSE)
+            TASK,
+            driver,
+            START,
+            goal_tag_id=GOAL_TAG,
+            seed=0,
+            calibration_tag=(CALIBRATION_TAG, 0.032, CALIBRATION_TAG_POSE),
         )
         yield server, driver, twin
         twin.close()
@@ -219,7 +221,11 @@ def test_a_policy_from_a_checkpoint_runs_an_episode_through_the_collector(rig, t
     steps = 20
     env = make_env(rig, tmp_path, max_episode_steps=steps, max_episodes=1)
     collector = Collector(
-        env, policy, frames_per_batch=steps, total_frames=steps, exploration_type=ExplorationType.DETERMINISTIC,
+        env,
+        policy,
+        frames_per_batch=steps,
+        total_frames=steps,
+        exploration_type=ExplorationType.DETERMINISTIC,
         auto_register_policy_transforms=False,
     )
     batches = list(collector)

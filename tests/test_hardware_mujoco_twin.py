@@ -1,19 +1,15 @@
 """FrankaHardwareEnv over the MuJoCo twin (the sim is the robot, perception closes the loop): no franky needed."""
 
-import os
+import numpy as np
+import pytest
+import torch
+from torchrl.envs.utils import check_env_specs
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-import torch  # noqa: E402
-from torchrl.envs.utils import check_env_specs  # noqa: E402
-
-from torchrl_demoaug.envs import PandaEnv  # noqa: E402
-from torchrl_demoaug.hardware import FrankaHardwareEnv, GoalTag, HardwareEnvConfig, SafetyLimits  # noqa: E402
-from torchrl_demoaug.hardware.env import sim_start_ee_position  # noqa: E402
-from torchrl_demoaug.hardware.twins import MujocoTwin  # noqa: E402
-from torchrl_demoaug.tasks import make_task  # noqa: E402
+from torchrl_demoaug.envs import PandaEnv
+from torchrl_demoaug.hardware import FrankaHardwareEnv, GoalTag, HardwareEnvConfig, SafetyLimits
+from torchrl_demoaug.hardware.env import sim_start_ee_position
+from torchrl_demoaug.hardware.twins import MujocoTwin
+from torchrl_demoaug.tasks import make_task
 
 GOAL_TAG = 24
 

@@ -1,26 +1,23 @@
 """Policies from files, teleoperated demonstrations, and the collector script, on the MuJoCo twin."""
 
+import json
 import os
+import subprocess
+import sys
+from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import numpy as np
+import pytest
+import torch
+from tensordict import TensorDict
+from tensordict.nn import TensorDictModule
 
-import json  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-import torch  # noqa: E402
-from tensordict import TensorDict  # noqa: E402
-from tensordict.nn import TensorDictModule  # noqa: E402
-
-from torchrl_demoaug.demos import format as demo_format  # noqa: E402
-from torchrl_demoaug.hardware import load_policy  # noqa: E402
-from torchrl_demoaug.hardware.teleop import KeyboardTeleop, record_demonstration  # noqa: E402
+from torchrl_demoaug.demos import format as demo_format
+from torchrl_demoaug.hardware import load_policy
+from torchrl_demoaug.hardware.teleop import KeyboardTeleop, record_demonstration
 
 sys.path.insert(0, str(Path(__file__).parent))
-from test_hardware_mujoco_twin import make_twin_env  # noqa: E402
+from test_hardware_mujoco_twin import make_twin_env
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -50,10 +47,10 @@ def test_load_policy_reads_exported_torchscript_and_pickled_modules(tmp_path):
     for path in (exported, pickled):
         action = load_policy(path)(example.clone())["action"]
         assert torch.allclose(action, expected, atol=1e-6), path.name
-    checkpoint = tmp_path / "checkpoint.pt"
-    torch.save({"actor": module.state_dict(), "config": {}}, checkpoint)
-    with pytest.raises(ValueError, match="checkpoint format is not wired"):
-        load_policy(checkpoint)
+    not_a_checkpoint = tmp_path / "checkpoint.pt"
+    torch.save({"actor": module.state_dict(), "config": {}}, not_a_checkpoint)
+    with pytest.raises(TypeError, match="not a policy module"):
+        load_policy(not_a_checkpoint)
 
 
 def test_a_teleoperated_demonstration_is_saved_in_the_demo_format(tmp_path):
@@ -103,7 +100,7 @@ def test_the_collector_script_runs_episodes_on_the_mujoco_twin(tmp_path):
         f"hydra.run.dir={run}",
     ]
     environment = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-    finished = subprocess.run(command, capture_output=True, text=True, env=environment, timeout=300)
+    finished = subprocess.run(command, check=False, capture_output=True, text=True, env=environment, timeout=300)
     assert finished.returncode == 0, finished.stderr[-3000:]
     assert "success rate" in finished.stdout
     report = json.loads((run / "report.json").read_text())

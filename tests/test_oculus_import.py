@@ -34,7 +34,12 @@ def test_axis_mapping():
 
 @pytest.mark.parametrize(
     "name, n_frames, segments",
-    [("push_pickup", 211, {}), ("push_drag", 186, {}), ("pick_and_place", 383, {"z_start": 55}), ("stack", 877, {"switch": 340})],
+    [
+        ("push_pickup", 211, {}),
+        ("push_drag", 186, {}),
+        ("pick_and_place", 383, {"z_start": 55}),
+        ("stack", 877, {"switch": 340}),
+    ],
 )
 def test_shipped_demos_apply_trim_offset_and_segments(name, n_frames, segments):
     recording = SHIPPED_DEMOS[name]

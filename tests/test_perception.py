@@ -1,15 +1,11 @@
 """Perception without a robot: tag images, tag poses, block poses from the twin's camera, tracking, calibration."""
 
-import os
+import numpy as np
+import pytest
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from torchrl_demoaug.hardware.perception_benchmark import measure_perception_errors, start_pose_camera  # noqa: E402
-from torchrl_demoaug.hardware.tag_scene import TagScene, tag_lying_on_table  # noqa: E402
-from torchrl_demoaug.perception import (  # noqa: E402
+from torchrl_demoaug.hardware.perception_benchmark import measure_perception_errors, start_pose_camera
+from torchrl_demoaug.hardware.tag_scene import TagScene, tag_lying_on_table
+from torchrl_demoaug.perception import (
     FACE_NAMES,
     BlockTracker,
     CameraCalibration,
@@ -21,10 +17,10 @@ from torchrl_demoaug.perception import (  # noqa: E402
     measure_tag,
     tag_cells,
 )
-from torchrl_demoaug.perception.apriltag_library import SafeDetector  # noqa: E402
-from torchrl_demoaug.perception.block_measurement import BlockMeasurement  # noqa: E402
-from torchrl_demoaug.perception.cube_tags import block_from_tag_rotation, face_normal  # noqa: E402
-from torchrl_demoaug.perception.transforms import (  # noqa: E402
+from torchrl_demoaug.perception.apriltag_library import SafeDetector
+from torchrl_demoaug.perception.block_measurement import BlockMeasurement
+from torchrl_demoaug.perception.cube_tags import block_from_tag_rotation, face_normal
+from torchrl_demoaug.perception.transforms import (
     euler_from_rotation,
     invert_transform,
     make_transform,
@@ -114,7 +110,7 @@ def test_a_tipped_block_and_the_goal_tag(one_block_scene):
 
 def test_detected_poses_are_proper_rotations(one_block_scene):
     """IPPE never returns the reflections pupil-apriltags' own solver sometimes gives."""
-    layout, scene, detector = one_block_scene
+    _, scene, detector = one_block_scene
     world_from_camera, _ = start_pose_camera()
     rng = np.random.default_rng(3)
     for _ in range(10):

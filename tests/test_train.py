@@ -34,6 +34,22 @@ def test_ddpg_her_learns_reach(tmp_path):
     first_train_success = float(rows[0]["train_success"])  # mostly the untrained, exploring policy
     assert float(rows[-1]["eval_success"]) >= 0.9
     assert first_train_success < 0.5
+    # The checkpoint's policy, loaded as the evaluation and hardware scripts load it, still succeeds.
+    from torchrl_demoaug.envs import PandaEnv
+    from torchrl_demoaug.hardware import load_policy
+    from torchrl_demoaug.learner.evaluation import evaluate
+
+    assert evaluate(PandaEnv("reach", num_worlds=20, seed=5), load_policy(run)) >= 0.9
+
+
+@pytest.mark.parametrize("backend", ["process", "ray"])
+def test_multi_worker_collection_backends(tmp_path, backend):
+    if backend == "ray":
+        pytest.importorskip("ray")
+    run = tmp_path / backend
+    train(tmp_path, "env=push", f"collector={backend}", "scale=tiny", "epochs=1", f"hydra.run.dir={run}")
+    rows = metrics(run)
+    assert int(rows[0]["agent_episodes"]) == 2 * 4  # 2 cycles x 4 worlds, split over 2 workers
 
 
 def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):

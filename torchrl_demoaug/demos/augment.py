@@ -21,27 +21,27 @@ from tensordict import TensorDict
 from torchrl_demoaug.demos.buffer import load_demo_buffer, save_demo_buffer
 from torchrl_demoaug.demos.convert import episode_to_demonstration
 from torchrl_demoaug.demos.format import Demonstration
-from torchrl_demoaug.demos.noise import NoiseRanges, OUNoise, Rngs
+from torchrl_demoaug.demos.noise import AUTHORS_NOISE, NoiseRanges, OUNoise, Rngs
 from torchrl_demoaug.envs.core import Observation, TaskSimulation
 from torchrl_demoaug.robot import ACTION_DIM
 
 __all__ = [
-    "MAX_SCALE",
-    "GRIPPER_DELAY_STEPS",
     "AUTHORS_GAINS",
+    "GRIPPER_DELAY_STEPS",
+    "MAX_SCALE",
     "TRACKING_GAINS",
-    "axis_maps",
-    "rescale",
-    "track",
-    "DemoFollower",
     "DemoAugmenter",
-    "generate",
-    "stack_episodes",
-    "OUNoise",
+    "DemoFollower",
     "NoiseRanges",
-    "save_demo_buffer",
-    "load_demo_buffer",
+    "OUNoise",
+    "axis_maps",
     "episode_to_demonstration",
+    "generate",
+    "load_demo_buffer",
+    "rescale",
+    "save_demo_buffer",
+    "stack_episodes",
+    "track",
 ]
 
 # Bound on the per-axis scale |a| of eq. 1: when the recorded start and goal
@@ -73,7 +73,9 @@ def axis_maps(demo: Demonstration, object_starts: np.ndarray, goals: np.ndarray,
     goals = np.asarray(goals, dtype=np.float64)
     expected = (len(demo.object_starts), 3)
     if object_starts.shape[1:] != expected or goals.shape != object_starts.shape:
-        raise ValueError(f"object_starts and goals must be [N, {expected[0]}, 3], got {object_starts.shape}, {goals.shape}")
+        raise ValueError(
+            f"object_starts and goals must be [N, {expected[0]}, 3], got {object_starts.shape}, {goals.shape}"
+        )
     recorded_span = demo.goals - demo.object_starts
     coincident = np.abs(recorded_span) < COINCIDENT_SPAN
     a = np.where(coincident, 1.0, (goals - object_starts) / np.where(coincident, 1.0, recorded_span))
@@ -193,7 +195,7 @@ class DemoAugmenter:
         self,
         sim: TaskSimulation,
         demo: Demonstration,
-        noise: NoiseRanges = NoiseRanges(),
+        noise: NoiseRanges = AUTHORS_NOISE,
         seed: int | None = None,
         gains: np.ndarray = TRACKING_GAINS,
         gripper_delay: int = GRIPPER_DELAY_STEPS,
@@ -241,7 +243,9 @@ class DemoAugmenter:
         sim = self.sim
         for i in range(sim.num_worlds):
             starts, goals = sim.task.sample(sim.rngs[i])
-            sim.reset_world(i, starts.astype(np.float32).astype(np.float64), goals.astype(np.float32).astype(np.float64))
+            sim.reset_world(
+                i, starts.astype(np.float32).astype(np.float64), goals.astype(np.float32).astype(np.float64)
+            )
         return sim.observe()
 
     def collect(
@@ -259,7 +263,9 @@ class DemoAugmenter:
         kept: list[TensorDict] = []
         found = 0
         start_attempts = self.attempts
-        while not kept or (found < n_success and (max_attempts is None or self.attempts - start_attempts < max_attempts)):
+        while not kept or (
+            found < n_success and (max_attempts is None or self.attempts - start_attempts < max_attempts)
+        ):
             episodes, success = self.run_batch()
             new = episodes[torch.from_numpy(np.flatnonzero(success)[: n_success - found])]
             kept.append(new)

@@ -33,7 +33,7 @@ def _episode_arrays(episode) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
         def frames(key: str) -> np.ndarray:
             return np.concatenate([episode[key].numpy(), episode["next", key][-1:].numpy()])
 
-        action = episode["action"].numpy() if "action" in episode.keys() else None
+        action = episode["action"].numpy() if "action" in episode else None
         return frames("observation"), frames("achieved_goal"), episode["desired_goal"][0].numpy(), action
     if isinstance(episode, Mapping):
         observation = np.asarray(episode["observation"])

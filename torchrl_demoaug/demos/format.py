@@ -154,15 +154,20 @@ def _parse_header(path: Path, text: str) -> dict:
     if not isinstance(header, dict):
         raise DemoFormatError(path, "the header must be a JSON object", 1)
     if header.get("format") != FORMAT_NAME:
-        raise DemoFormatError(path, f"not a demonstration file (format is {header.get('format')!r}, expected {FORMAT_NAME!r})", 1)
+        raise DemoFormatError(
+            path, f"not a demonstration file (format is {header.get('format')!r}, expected {FORMAT_NAME!r})", 1
+        )
     if header.get("version") != FORMAT_VERSION:
-        raise DemoFormatError(path, f"unsupported format version {header.get('version')!r} (this code reads {FORMAT_VERSION})", 1)
+        raise DemoFormatError(
+            path, f"unsupported format version {header.get('version')!r} (this code reads {FORMAT_VERSION})", 1
+        )
     missing = [f for f in HEADER_FIELDS if f not in header]
     if missing:
         raise DemoFormatError(path, f"header lacks the field(s) {missing}", 1)
     if not isinstance(header["n_waypoints"], int) or header["n_waypoints"] < 0:
         raise DemoFormatError(path, f"n_waypoints must be a non-negative integer, got {header['n_waypoints']!r}", 1)
-    if not isinstance(header["segments"], dict) or not all(isinstance(v, int) for v in header["segments"].values()):
+    segment_values = header["segments"].values() if isinstance(header["segments"], dict) else [None]
+    if not all(isinstance(v, int) and not isinstance(v, bool) for v in segment_values):
         raise DemoFormatError(path, "segments must map names to integer waypoint indices", 1)
     if not isinstance(header["source"], dict):
         raise DemoFormatError(path, "source must be a JSON object", 1)
@@ -176,7 +181,9 @@ def _parse_waypoint(path: Path, line_no: int, text: str) -> list[float]:
         or len(row) != 4
         or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in row)
     ):
-        raise DemoFormatError(path, f"a waypoint must be [x, y, z, width] (4 numbers), got {text.strip()[:80]!r}", line_no)
+        raise DemoFormatError(
+            path, f"a waypoint must be [x, y, z, width] (4 numbers), got {text.strip()[:80]!r}", line_no
+        )
     if not all(math.isfinite(v) for v in row):
         raise DemoFormatError(path, "waypoint has a non-finite value", line_no)
     return row

@@ -17,7 +17,7 @@ from tensordict import TensorDict
 from torchrl_demoaug.demos.augment import DemoAugmenter
 from torchrl_demoaug.demos.convert import episode_to_demonstration
 from torchrl_demoaug.demos.format import Demonstration
-from torchrl_demoaug.demos.noise import NoiseRanges
+from torchrl_demoaug.demos.noise import AUTHORS_NOISE, NoiseRanges
 from torchrl_demoaug.envs.core import TaskSimulation
 
 
@@ -28,7 +28,9 @@ class GeneratedSuccesses:
     (it is reset freely).
     """
 
-    def __init__(self, sim: TaskSimulation, noise: NoiseRanges = NoiseRanges(), seed: int | None = None, max_sources: int = 16):
+    def __init__(
+        self, sim: TaskSimulation, noise: NoiseRanges = AUTHORS_NOISE, seed: int | None = None, max_sources: int = 16
+    ):
         self.sim = sim
         self.noise = noise
         self.rng = np.random.default_rng(seed)
@@ -40,7 +42,9 @@ class GeneratedSuccesses:
         """Convert the episodes of ``episodes [B, T]`` that end in success into sources; returns how many."""
         final_success = episodes["next", "is_success"][:, -1].reshape(-1).numpy()
         for i in np.flatnonzero(final_success):
-            self.sources.append(episode_to_demonstration(episodes[int(i)], self.sim.task.name, {"kind": "agent_success"}))
+            self.sources.append(
+                episode_to_demonstration(episodes[int(i)], self.sim.task.name, {"kind": "agent_success"})
+            )
         return int(final_success.sum())
 
     def generate(self, n_success: int, max_attempts: int | None = None) -> TensorDict | None:

@@ -48,6 +48,9 @@ class NoiseRanges:
         return {"sigma": list(self.sigma), "theta": list(self.theta), "dt": self.dt}
 
 
+AUTHORS_NOISE = NoiseRanges()  # sigma ~ U(0, 0.3), theta ~ U(0.1, 0.5), dt DEFAULT_OU_DT
+
+
 class OUNoise:
     """OU noise ``[num_worlds, dim]``; each world keeps its own sigma and theta for a whole episode.
 

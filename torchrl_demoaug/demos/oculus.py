@@ -12,6 +12,7 @@ recording was made in (where the blocks and goals were). See docs/DEMOS.md.
 from __future__ import annotations
 
 import hashlib
+import itertools
 import math
 import os
 import re
@@ -66,7 +67,13 @@ class Recording:
 SHIPPED_DEMOS: dict[str, Recording] = {
     "push_pickup": Recording("push", "pickup", "test57.txt", 160, description="grasp, lift, set down at the goal"),
     "push_drag": Recording(
-        "push", "drag", "test56.txt", 110, z_offset=-0.02, authors_z_offset=-0.02, description="closed gripper drags the block"
+        "push",
+        "drag",
+        "test56.txt",
+        110,
+        z_offset=-0.02,
+        authors_z_offset=-0.02,
+        description="closed gripper drags the block",
     ),
     "pick_and_place": Recording(
         "pick_and_place", None, "test59.txt", 205, segment_frames={"z_start": 260}, description="grasp, lift, carry"
@@ -106,7 +113,9 @@ def read_vr_frames(path: str | os.PathLike) -> np.ndarray:
             raise DemoFormatError(path, f"expected '<frame>\\t(<x>, <y>, <z>)\\t<finger>', got {line[:80]!r}", line_no)
         frame, *numbers = match.groups()
         if int(frame) != line_no - 1:
-            raise DemoFormatError(path, f"frame number {frame}, expected {line_no - 1} (frames must be consecutive)", line_no)
+            raise DemoFormatError(
+                path, f"frame number {frame}, expected {line_no - 1} (frames must be consecutive)", line_no
+            )
         try:
             values = [float(v) for v in numbers]
         except ValueError:
@@ -138,7 +147,7 @@ def _check_scene(path: Path, demo: Demonstration) -> None:
     """Refuse a recording that never visits its blocks' starts (gripper closed) and goals: another task's file."""
     # One block per segment: stack's "switch" splits the path between its two blocks.
     bounds = [0, demo.segments["switch"], demo.n_frames] if len(demo.goals) == 2 else [0, demo.n_frames]
-    for k, (first, last) in enumerate(zip(bounds[:-1], bounds[1:])):
+    for k, (first, last) in enumerate(itertools.pairwise(bounds)):
         part = demo.waypoints[first:last]
         closed = part[part[:, 3] < MAX_GRIPPER_WIDTH / 2, :3]
         to_start = np.linalg.norm(closed - demo.object_starts[k], axis=1).min() if len(closed) else math.inf
@@ -179,7 +188,9 @@ def import_oculus(
     segments = {}
     for name, frame in segment_frames.items():
         if not trim_start <= frame < len(rows):
-            raise DemoFormatError(path, f"segment {name!r} at frame {frame} is outside frames {trim_start}..{len(rows) - 1}")
+            raise DemoFormatError(
+                path, f"segment {name!r} at frame {frame} is outside frames {trim_start}..{len(rows) - 1}"
+            )
         segments[name] = frame - trim_start
     kept = rows[trim_start:]
     position = vr_to_sim(kept[:, :3]) + [0.0, 0.0, z_offset]

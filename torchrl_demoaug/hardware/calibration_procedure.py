@@ -49,13 +49,14 @@ def calibrate_hand_eye(
     tag_size: float,
     viewpoints: Sequence[np.ndarray],
     base_in_world=(-0.6, 0.0, 0.0),
-    safety: SafetyLimits = SafetyLimits(),
+    safety: SafetyLimits | None = None,
     interrupt: OperatorInterrupt | None = None,
     control_period: float = 0.04,
     move_timeout: float = 20.0,
 ) -> tuple[CameraCalibration, HandEyeResult]:
     """Visit ``viewpoints`` (world frame), detect tag ``tag_id`` from each, and solve the hand-eye transform."""
     interrupt = interrupt or OperatorInterrupt()
+    safety = safety or SafetyLimits()
     world_from_base = translation_only(base_in_world)
     base_from_tag = invert_transform(world_from_base) @ world_from_tag
     outside = [np.round(p, 3).tolist() for p in viewpoints if not safety.contains(p)]

@@ -130,7 +130,9 @@ class FrankaHardwareEnv(EnvBase):
         self.operator = operator
         self.layout = layout or TagLayout.default(len(task.objects), goal_tag_id=goals.tag_id)
         if self.layout.n_blocks != len(task.objects):
-            raise ValueError(f"the tag layout has {self.layout.n_blocks} blocks, task {task.name!r} has {len(task.objects)}")
+            raise ValueError(
+                f"the tag layout has {self.layout.n_blocks} blocks, task {task.name!r} has {len(task.objects)}"
+            )
         self.config = config
         self.safety = config.safety
         self.recorder = recorder
@@ -202,8 +204,8 @@ class FrankaHardwareEnv(EnvBase):
         return expected
 
     def _scene_problem(self) -> str | None:
-        missing = [k for k, block in enumerate(self.tracker.blocks) if block is None]
-        if missing:
+        if not self.tracker.all_seen:
+            missing = [k for k, block in enumerate(self.tracker.blocks) if block is None]
             tags = [self.layout.block_face_ids[k].get("+z") for k in missing]
             return f"block(s) {missing} (top tags {tags}) not visible from the start and survey poses"
         if self.goal_source.tag_id is not None and self._goal_tag_pose is None:
@@ -223,7 +225,9 @@ class FrankaHardwareEnv(EnvBase):
                 self._state = self.robot.read_state()
                 return True
         self.robot.hold()
-        raise RobotError(f"the arm did not reach {np.round(world_position, 3).tolist()} in {self.config.move_timeout} s")
+        raise RobotError(
+            f"the arm did not reach {np.round(world_position, 3).tolist()} in {self.config.move_timeout} s"
+        )
 
     def _open_gripper(self) -> bool:
         self.robot.move_gripper(MAX_GRIPPER_WIDTH)
@@ -380,12 +384,12 @@ class FrankaHardwareEnv(EnvBase):
                 self.robot.move_gripper(gripper_target)
                 self.robot.advance(self.config.control_period)
                 self._state = self.robot.read_state()
+                frame, detections, measurements = self._look(self._state)
+                image = frame.rgb
             except RobotError as error:
                 stop_reason = f"robot error: {error}"
                 self._needs_recovery = str(error)
         if stop_reason is None:
-            frame, detections, measurements = self._look(self._state)
-            image = frame.rgb
             unseen = self.tracker.frames_unseen
             lost = np.flatnonzero(unseen > self.safety.max_frames_unseen)
             if lost.size:
@@ -402,7 +406,7 @@ class FrankaHardwareEnv(EnvBase):
                 target_limited=limited,
                 detections=detections,
                 measurements=measurements,
-                frames_unseen=np.minimum(self.tracker.frames_unseen, np.iinfo(np.int32).max),
+                frames_unseen=self.tracker.frames_unseen,
                 duration=time.monotonic() - started,
                 image=image,
             )

@@ -107,7 +107,11 @@ class FrankyDriver:
             if width < self._gripper_target:
                 # Whatever the fingers close on, between fully closed and the start width, counts as grasped.
                 self._gripper_command = self.gripper.grasp_async(
-                    width, self.gripper_speed, self.grasp_force, epsilon_inner=width, epsilon_outer=self.max_gripper_width
+                    width,
+                    self.gripper_speed,
+                    self.grasp_force,
+                    epsilon_inner=width,
+                    epsilon_outer=self.max_gripper_width,
                 )
             else:
                 self._gripper_command = self.gripper.move_async(width, self.gripper_speed)

@@ -18,6 +18,10 @@ import subprocess
 import tempfile
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from typing_extensions import Self
 
 ROBOT_PORT, GRIPPER_PORT = 1337, 1338
 _PROC_TCP = Path("/proc/net/tcp")
@@ -59,21 +63,23 @@ class FrankySimServer:
         self.hostname = hostname or free_loopback_address()
         self.startup_timeout = startup_timeout
         self.process: subprocess.Popen | None = None
-        self._log = None
+        self._log_path: Path | None = None
 
     @property
     def log_text(self) -> str:
-        return Path(self._log.name).read_text(errors="replace") if self._log is not None else ""
+        return self._log_path.read_text(errors="replace") if self._log_path is not None else ""
 
-    def start(self) -> FrankySimServer:
-        self._log = tempfile.NamedTemporaryFile(prefix="franky-sim-", suffix=".log", delete=False)
-        self.process = subprocess.Popen(
-            ["franky-sim", "-s", "mujoco", "--hostname", self.hostname],
-            stdout=self._log,
-            stderr=subprocess.STDOUT,
-            env={**os.environ, "PYTHONUNBUFFERED": "1"},
-            start_new_session=True,  # a Ctrl-C in the terminal is for us, not for the server
-        )
+    def start(self) -> Self:
+        descriptor, name = tempfile.mkstemp(prefix="franky-sim-", suffix=".log")
+        self._log_path = Path(name)
+        with os.fdopen(descriptor, "wb") as log:  # the child keeps its own copy of the descriptor
+            self.process = subprocess.Popen(
+                ["franky-sim", "-s", "mujoco", "--hostname", self.hostname],
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                env={**os.environ, "PYTHONUNBUFFERED": "1"},
+                start_new_session=True,  # a Ctrl-C in the terminal is for us, not for the server
+            )
         deadline = time.monotonic() + self.startup_timeout
         while not {ROBOT_PORT, GRIPPER_PORT} <= _listening(self.hostname):
             if self.process.poll() is not None or time.monotonic() > deadline:
@@ -92,12 +98,11 @@ class FrankySimServer:
                 self.process.kill()
                 self.process.wait()
         self.process = None
-        if self._log is not None:
-            self._log.close()
-            os.unlink(self._log.name)
-            self._log = None
+        if self._log_path is not None:
+            self._log_path.unlink(missing_ok=True)
+            self._log_path = None
 
-    def __enter__(self) -> FrankySimServer:
+    def __enter__(self) -> Self:
         return self.start()
 
     def __exit__(self, *exc) -> None:

@@ -18,7 +18,9 @@ class FixedGoals:
     def __init__(self, task: Task, goals):
         goals = np.asarray(goals, dtype=np.float64)
         if goals.shape != (len(task.objects), 3):
-            raise ValueError(f"task {task.name!r} needs goals of shape [{len(task.objects)}, 3], got {list(goals.shape)}")
+            raise ValueError(
+                f"task {task.name!r} needs goals of shape [{len(task.objects)}, 3], got {list(goals.shape)}"
+            )
         self._goals = goals
         self.tag_id = None
 

@@ -26,6 +26,7 @@ from torchrl_demoaug.perception.transforms import euler_from_rotation, make_tran
 from torchrl_demoaug.perception.visibility import box_fully_visible
 from torchrl_demoaug.tasks import make_task
 
+
 @dataclass
 class PerceptionErrors:
     placements: int
@@ -115,7 +116,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--placements", type=int, default=50)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--lift", type=float, default=0.0, help="raise the camera this many metres above the start pose")
+    parser.add_argument(
+        "--lift", type=float, default=0.0, help="raise the camera this many metres above the start pose"
+    )
     args = parser.parse_args()
     print(json.dumps(asdict(measure_perception_errors(args.placements, args.seed, args.lift)), indent=2))
 

@@ -12,8 +12,9 @@ Accepted today, told apart by the file's contents:
   is used as it is, a plain ``nn.Module`` is wrapped as above. Unpickling
   runs code from the file: load only checkpoints you made.
 
-A learner checkpoint (a dict of state dicts and a config) is recognised and
-refused with a clear message until the learner's format is wired in here.
+- a training run directory (``scripts/train.py``'s output) or its
+  ``checkpoint/state.pt``: the deterministic policy (normaliser + actor) of
+  its last checkpoint.
 """
 
 from __future__ import annotations
@@ -25,11 +26,13 @@ from collections.abc import Sequence
 import torch
 from tensordict.nn import TensorDictModule, TensorDictModuleBase
 
+from torchrl_demoaug.learner import checkpoint as learner_checkpoint
+
 DEFAULT_IN_KEYS = ("observation", "desired_goal")
 
 
 def _archive_kind(path: str) -> str:
-    """"export", "torchscript" or "pickle": what wrote the file (all three are zip archives, with different entries)."""
+    """ "export", "torchscript" or "pickle": what wrote the file (all three are zip archives, with different entries)."""
     if zipfile.is_zipfile(path):
         with zipfile.ZipFile(path) as archive:
             names = archive.namelist()
@@ -45,6 +48,8 @@ def load_policy(
 ) -> TensorDictModuleBase:
     """A policy for the Collector from the file at ``path`` (see the module docstring for what it may hold)."""
     path = os.fspath(path)
+    if os.path.isdir(path):
+        return learner_checkpoint.load_policy(path, device)[0]
     kind = _archive_kind(path)
     if kind == "export":
         module = torch.export.load(path).module().to(device)
@@ -59,8 +64,8 @@ def load_policy(
         module = module if kind == "export" else module.eval()
         return TensorDictModule(module, in_keys=list(in_keys), out_keys=["action"])
     if isinstance(module, dict):
-        raise ValueError(
-            f"{path} holds a checkpoint dict (keys {sorted(module)}), not a module: the learner's checkpoint "
-            "format is not wired into torchrl_demoaug.hardware.policy_loading.load_policy yet"
-        )
+        try:
+            return learner_checkpoint.policy_from_state(module, device)
+        except KeyError as error:
+            raise TypeError(f"{path} holds a dict (keys {sorted(module)}), not a policy module: {error}") from None
     raise TypeError(f"{path} holds a {type(module).__name__}, not a policy module")

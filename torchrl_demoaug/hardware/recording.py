@@ -66,10 +66,6 @@ class EpisodeRecorder:
         self._steps: list[TensorDictBase] = []
         self._images: list[tuple[int, np.ndarray]] = []
 
-    @property
-    def episodes_recorded(self) -> int:
-        return len(self.summaries)
-
     def begin_episode(self, first_image: np.ndarray | None) -> None:
         self._steps, self._images = [], []
         if first_image is not None:

@@ -24,7 +24,9 @@ class SafetyLimits:
     def __post_init__(self):
         low, high = np.asarray(self.workspace_min), np.asarray(self.workspace_max)
         if low.shape != (3,) or high.shape != (3,) or not (low < high).all():
-            raise ValueError(f"the workspace box needs min < max on x, y and z, got {self.workspace_min}, {self.workspace_max}")
+            raise ValueError(
+                f"the workspace box needs min < max on x, y and z, got {self.workspace_min}, {self.workspace_max}"
+            )
         if self.max_ee_speed <= 0:
             raise ValueError(f"max_ee_speed must be positive, got {self.max_ee_speed}")
         if self.max_frames_unseen < 0:

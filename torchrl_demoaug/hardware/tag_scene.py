@@ -86,7 +86,9 @@ class TagScene:
         pixels_per_cell: int = 16,
     ):
         if not intrinsics.is_centred_pinhole:
-            raise ValueError(f"a MuJoCo camera has square pixels, a centred principal point and no distortion: {intrinsics}")
+            raise ValueError(
+                f"a MuJoCo camera has square pixels, a centred principal point and no distortion: {intrinsics}"
+            )
         self.layout = layout
         self.intrinsics = intrinsics
         self.flat_tags = dict(flat_tags or {})

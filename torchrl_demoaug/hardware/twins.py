@@ -144,7 +144,9 @@ class FrankySimTwin:
 class MujocoTwin:
     """The sim is the robot and the world; the camera renders the tagged blocks where the physics has them."""
 
-    def __init__(self, task: str | Task, survey_ee: np.ndarray, goal_tag_id: int | None = None, seed: int | None = None):
+    def __init__(
+        self, task: str | Task, survey_ee: np.ndarray, goal_tag_id: int | None = None, seed: int | None = None
+    ):
         self.task = make_task(task) if isinstance(task, str) else task
         self.sim = TaskSimulation(self.task, num_worlds=1, seed=seed)
         self.driver = MujocoDriver(self.sim)

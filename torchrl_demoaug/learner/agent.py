@@ -35,11 +35,11 @@ class Agent:
         return self
 
 
-def make_agent(obs_dim: int, goal_dim: int, action_dim: int, cfg, seed: int | None = None) -> Agent:
+def make_agent(obs_dim: int, goal_dim: int, action_dim: int, cfg) -> Agent:
     hidden = tuple(cfg.hidden)
     return Agent(
         normalizer=ObservationGoalNormalizer(obs_dim, goal_dim, eps=cfg.norm_eps, clip=cfg.norm_clip),
         actor=make_actor(obs_dim, goal_dim, action_dim, hidden),
         critic=make_critic(obs_dim, goal_dim, action_dim, hidden),
-        exploration=GaussianAndRandomActions(cfg.noise_sigma, cfg.random_action_share, seed=seed),
+        exploration=GaussianAndRandomActions(cfg.noise_sigma, cfg.random_action_share),
     )

@@ -69,17 +69,24 @@ def load_policy(run_dir: Path, device: str = "cpu"):
     ``observation`` and ``desired_goal`` and writing ``action``: it runs on the
     simulated and on the hardware env alike.
     """
-    from omegaconf import OmegaConf
-
-    from torchrl_demoaug.learner.agent import make_agent
-
     checkpoint = find_checkpoint(run_dir)
     if checkpoint is None:
         raise FileNotFoundError(f"{run_dir} has no checkpoint: pass the directory of a training run")
     state = torch.load(checkpoint / STATE_FILE, map_location=device, weights_only=False)
-    cfg = OmegaConf.create(state["config"])
+    return policy_from_state(state, device), state["config"], state["epoch"]
+
+
+def policy_from_state(state: dict, device: str = "cpu"):
+    """Rebuild the deterministic policy from a checkpoint's ``state.pt`` dict."""
+    from omegaconf import OmegaConf
+
+    from torchrl_demoaug.learner.agent import make_agent
+
+    missing = {"actor", "normalizer", "dims", "config"} - set(state)
+    if missing:
+        raise KeyError(f"not a training checkpoint: missing {sorted(missing)}")
     dims = state["dims"]
-    agent = make_agent(dims["obs"], dims["goal"], dims["action"], cfg.algo)
+    agent = make_agent(dims["obs"], dims["goal"], dims["action"], OmegaConf.create(state["config"]).algo)
     agent.normalizer.load_state_dict(state["normalizer"])
     agent.actor.load_state_dict(state["actor"])
-    return agent.to(device).policy, cfg, state["epoch"]
+    return agent.to(device).policy

@@ -6,7 +6,8 @@
 - ``no_augmentation``: the single recorded trajectory, replayed once at its
   recorded start and goal, without rescaling or noise;
 - ``generated_successes``: empty at first; the agent's own successful
-  episodes are converted and augmented into it during training;
+  episodes are converted and augmented into it during training
+  (``torchrl_demoaug.demos.generated.GeneratedSuccesses``);
 - ``none``: the baseline (no demo rows in any batch).
 """
 
@@ -15,16 +16,14 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-import torch
 from tensordict import TensorDict, TensorDictBase
 
 from torchrl_demoaug.demos import format as demo_format
-from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, episode_to_demonstration, load_demo_buffer
-from torchrl_demoaug.demos.augment import stack_episodes
+from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, load_demo_buffer, stack_episodes
+from torchrl_demoaug.demos.nonhuman import oracle_demonstration
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, load_shipped
 from torchrl_demoaug.envs.core import TaskSimulation
-from torchrl_demoaug.oracles import ScriptedPolicy
 from torchrl_demoaug.tasks import make_task
 
 SOURCES = ("none", "human", "non_human", "no_augmentation", "generated_successes")
@@ -40,26 +39,6 @@ def load_demonstration(name_or_path: str, task: str) -> demo_format.Demonstratio
             f"pick a demo of this task (shipped: {', '.join(SHIPPED_DEMOS)}) or change env"
         )
     return demo
-
-
-def oracle_demonstration(task: str, seed: int) -> demo_format.Demonstration:
-    """One successful episode of the scripted oracle, in the demo format (the non-human demo)."""
-    sim = TaskSimulation(make_task(task), num_worlds=8, seed=seed)
-    policy = ScriptedPolicy(sim)
-    obs = sim.reset()
-    policy.reset()
-    frames = [obs]
-    for _ in range(sim.task.max_episode_steps):
-        obs = sim.step(policy.act(obs)).obs
-        frames.append(obs)
-    sim.close()
-    world = int(np.flatnonzero(obs.is_success)[0])
-    episode = {
-        "observation": np.stack([f.observation[world] for f in frames]),
-        "achieved_goal": np.stack([f.achieved_goal[world] for f in frames]),
-        "desired_goal": np.stack([f.desired_goal[world] for f in frames]),
-    }
-    return episode_to_demonstration(episode, task, source={"kind": "scripted oracle", "seed": seed})
 
 
 def _augment(demo, task: str, n_episodes: int, num_worlds: int, noise: NoiseRanges, seed: int) -> TensorDict:
@@ -104,33 +83,5 @@ def initial_demo_episodes(cfg, task: str, seed: int) -> TensorDictBase | None:
     if cfg.source == "human":
         return _augment(load_demonstration(cfg.name, task), task, cfg.n_episodes, cfg.num_worlds, noise, seed)
     if cfg.source == "non_human":
-        return _augment(oracle_demonstration(task, seed), task, cfg.n_episodes, cfg.num_worlds, noise, seed)
+        return _augment(oracle_demonstration(task), task, cfg.n_episodes, cfg.num_worlds, noise, seed)
     return _replay_recording(load_demonstration(cfg.name, task), task)
-
-
-class GeneratedSuccesses:
-    """The "generated successes" ablation: each successful agent episode becomes a
-    demonstration, augmented into ``per_success`` new successful episodes."""
-
-    def __init__(self, task: str, per_success: int, num_worlds: int, noise: NoiseRanges, seed: int):
-        self.task = task
-        self.per_success = per_success
-        self.sim = TaskSimulation(make_task(task), num_worlds=num_worlds, seed=seed)
-        self.noise = noise
-        self.seed = seed
-
-    def __call__(self, batch: TensorDictBase, max_sources: int = 4) -> TensorDictBase | None:
-        success = batch["next", "is_success"][:, -1].reshape(-1)
-        made = []
-        for index in torch.nonzero(success).flatten()[:max_sources].tolist():
-            episode = batch[index]
-            arrays = {
-                "observation": torch.cat([episode["observation"], episode["next", "observation"][-1:]]).numpy(),
-                "achieved_goal": torch.cat([episode["achieved_goal"], episode["next", "achieved_goal"][-1:]]).numpy(),
-                "desired_goal": torch.cat([episode["desired_goal"], episode["next", "desired_goal"][-1:]]).numpy(),
-            }
-            demo = episode_to_demonstration(arrays, self.task, source={"kind": "agent success"})
-            self.seed += 1
-            made.append(DemoAugmenter(self.sim, demo, self.noise, seed=self.seed).collect(self.per_success))
-        made = [m for m in made if m.shape[0]]
-        return torch.cat(made) if made else None

@@ -11,7 +11,9 @@ from torchrl.envs.utils import ExplorationType, exploration_type
 
 
 class GaussianAndRandomActions(TensorDictModuleBase):
-    def __init__(self, sigma: float = 0.2, random_share: float = 0.3, action_key: str = "action", seed: int | None = None):
+    # Draws from torch's global generator (seeded by the run, saved in checkpoints): a
+    # private torch.Generator would not survive the pickling of multi-process collection.
+    def __init__(self, sigma: float = 0.2, random_share: float = 0.3, action_key: str = "action"):
         super().__init__()
         if sigma < 0 or not 0.0 <= random_share <= 1.0:
             raise ValueError(f"need sigma >= 0 and random_share in [0, 1], got {sigma}, {random_share}")
@@ -19,17 +21,13 @@ class GaussianAndRandomActions(TensorDictModuleBase):
         self.action_key = action_key
         self.in_keys = [action_key]
         self.out_keys = [action_key]
-        self.generator = torch.Generator()
-        if seed is not None:
-            self.generator.manual_seed(seed)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         if exploration_type() in (ExplorationType.DETERMINISTIC, ExplorationType.MODE, ExplorationType.MEAN):
             return tensordict
         action = tensordict.get(self.action_key)
-        g = self.generator
-        noisy = (action + self.sigma * torch.randn(action.shape, generator=g)).clamp(-1.0, 1.0)
-        random = torch.rand(action.shape, generator=g) * 2 - 1
-        replace = torch.rand(action.shape[:-1] + (1,), generator=g) < self.random_share
+        noisy = (action + self.sigma * torch.randn_like(action)).clamp(-1.0, 1.0)
+        random = torch.rand_like(action) * 2 - 1
+        replace = torch.rand(action.shape[:-1] + (1,), device=action.device) < self.random_share
         tensordict.set(self.action_key, torch.where(replace, random, noisy))
         return tensordict

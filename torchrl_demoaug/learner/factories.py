@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import torch
 from omegaconf import DictConfig
 from torchrl.collectors import Collector
@@ -36,17 +38,20 @@ def validate(cfg: DictConfig) -> None:
         load_demonstration(cfg.demo.name, cfg.env.task)  # raises if the demo is of another task
     if cfg.preplay.enabled:
         load_demonstration(cfg.preplay.demo, cfg.env.task)
+    if cfg.collector.backend not in ("direct", "process", "ray"):
+        raise ValueError(f"collector.backend={cfg.collector.backend!r}: use direct, process or ray")
     if cfg.scale.num_worlds < 1 or cfg.scale.cycles_per_epoch < 1:
         raise ValueError("scale.num_worlds and scale.cycles_per_epoch must be >= 1")
 
 
-def make_train_env(cfg: DictConfig) -> EnvBase:
-    env = PandaEnv(cfg.env.task, num_worlds=cfg.scale.num_worlds, seed=cfg.seed)
+def make_train_env(cfg: DictConfig, num_worlds: int | None = None) -> EnvBase:
+    num_worlds = num_worlds or cfg.scale.num_worlds
+    env = PandaEnv(cfg.env.task, num_worlds=num_worlds, seed=cfg.seed)
     if not cfg.preplay.enabled:
         return env
     preplay = PrePlay(
         load_demonstration(cfg.preplay.demo, cfg.env.task),
-        num_worlds=cfg.scale.num_worlds,
+        num_worlds=num_worlds,
         episode_steps=env.task.max_episode_steps,
         share=cfg.preplay.share,
         noise=NoiseRanges(sigma=tuple(cfg.preplay.noise.sigma), theta=tuple(cfg.preplay.noise.theta)),
@@ -97,14 +102,26 @@ def make_buffer(cfg: DictConfig, env: EnvBase):
 
 
 def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:
-    """One batch = one fixed-length episode in every world."""
-    episode = env.task.max_episode_steps
-    return Collector(
-        env,
-        policy,
-        frames_per_batch=cfg.scale.num_worlds * episode,
-        total_frames=-1,
-        policy_device=cfg.device,
-        env_device="cpu",
-        storing_device="cpu",
-    )
+    """One batch = one fixed-length episode in every world.
+
+    ``collector.backend=direct`` steps ``env`` in this process; ``process`` or
+    ``ray`` split the worlds over ``collector.workers`` torchrl workers, each
+    building its own env (batches then come as ``[workers, worlds, T]``).
+    """
+    frames = cfg.scale.num_worlds * env.task.max_episode_steps
+    # A finite budget (the whole run's), as the Ray collector stops at once on an endless one.
+    total = cfg.epochs * cfg.scale.cycles_per_epoch * frames
+    devices = {"policy_device": cfg.device, "env_device": "cpu", "storing_device": "cpu"}
+    backend, workers = cfg.collector.backend, cfg.collector.workers
+    if backend == "direct":
+        return Collector(env, policy, frames_per_batch=frames, total_frames=total, **devices)
+    if backend not in ("process", "ray") or workers < 1 or cfg.scale.num_worlds % workers:
+        raise ValueError(
+            f"collector.backend={backend!r} with {workers} workers: use direct, process or ray, "
+            f"with scale.num_worlds ({cfg.scale.num_worlds}) a multiple of collector.workers"
+        )
+    make_env = functools.partial(make_train_env, cfg, cfg.scale.num_worlds // workers)
+    collector = Collector(make_env, policy, frames_per_batch=frames, total_frames=total, backend=backend,
+                          num_collectors=workers, sync=True, **devices)
+    collector.set_seed(cfg.seed)
+    return collector

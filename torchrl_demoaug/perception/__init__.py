@@ -13,11 +13,11 @@ from torchrl_demoaug.perception.intrinsics import CameraIntrinsics
 from torchrl_demoaug.perception.tag_images import tag_cells, tag_image
 
 __all__ = [
+    "FACE_NAMES",
     "BlockMeasurement",
     "BlockTracker",
     "CameraCalibration",
     "CameraIntrinsics",
-    "FACE_NAMES",
     "HandEyeResult",
     "TagDetection",
     "TagDetector",

@@ -100,12 +100,3 @@ class TagLayout:
         """The block's pose given the pose of the tag on its ``face``."""
         tag_from_block = np.linalg.inv(block_from_tag(face, self.half_size))
         return world_from_tag @ tag_from_block
-
-    def to_dict(self) -> dict:
-        return {
-            "block_face_ids": [dict(f) for f in self.block_face_ids],
-            "half_size": self.half_size,
-            "tag_size": self.tag_size,
-            "goal_tag_id": self.goal_tag_id,
-            "goal_tag_size": self.goal_tag_size,
-        }

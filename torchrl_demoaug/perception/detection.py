@@ -42,11 +42,6 @@ class TagDetection:
     camera_from_tag: np.ndarray  # [4, 4], metres
     reprojection_error_px: float  # RMS over the four corners
 
-    @property
-    def area_px(self) -> float:
-        x, y = self.corners[:, 0], self.corners[:, 1]
-        return float(0.5 * abs(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1))))
-
 
 class TagDetector:
     """Detects tag36h11 tags in RGB or grayscale images and solves their poses.

@@ -1,0 +1,3 @@
+# Step the batched env in the training process (fastest on one machine).
+backend: direct
+workers: 1

@@ -1,0 +1,1 @@
+"""DDPG + HER with a demonstration buffer and pre-play, as TorchRL parts."""
