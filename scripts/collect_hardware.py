@@ -154,7 +154,7 @@ def make_policy(cfg: DictConfig):
         return load_policy(cfg.policy.path, in_keys=list(cfg.policy.in_keys))
     if cfg.policy.factory is not None:
         return instantiate(cfg.policy.factory)
-    raise ValueError("give policy.path (a saved policy module) or policy.factory (a Hydra _target_)")
+    raise ValueError("give policy.path (a training run directory or a saved policy module) or policy.factory (a Hydra _target_)")
 
 
 def evaluate(env: FrankaHardwareEnv, policy, episodes: int) -> dict:

@@ -8,7 +8,7 @@ from tensordict.nn import TensorDictModule, TensorDictSequential
 from torchrl.modules import ValueOperator
 
 from torchrl_demoaug.learner.exploration import GaussianAndRandomActions
-from torchrl_demoaug.learner.networks import make_actor, make_critic
+from torchrl_demoaug.learner.networks import make_actor, make_critic, make_stochastic_actor
 from torchrl_demoaug.learner.normalizer import ObservationGoalNormalizer
 
 
@@ -17,7 +17,7 @@ class Agent:
     normalizer: ObservationGoalNormalizer
     actor: TensorDictModule
     critic: ValueOperator
-    exploration: GaussianAndRandomActions
+    exploration: GaussianAndRandomActions | None  # None: the actor explores by sampling (SAC)
 
     @property
     def policy(self) -> TensorDictSequential:
@@ -27,6 +27,8 @@ class Agent:
     @property
     def exploration_policy(self) -> TensorDictSequential:
         """What the collector runs: normalise, act, add exploration noise."""
+        if self.exploration is None:
+            return TensorDictSequential(self.normalizer, self.actor)
         return TensorDictSequential(self.normalizer, self.actor, self.exploration)
 
     def to(self, device) -> "Agent":
@@ -37,9 +39,10 @@ class Agent:
 
 def make_agent(obs_dim: int, goal_dim: int, action_dim: int, cfg) -> Agent:
     hidden = tuple(cfg.hidden)
+    stochastic = cfg.name == "sac"
     return Agent(
         normalizer=ObservationGoalNormalizer(obs_dim, goal_dim, eps=cfg.norm_eps, clip=cfg.norm_clip),
-        actor=make_actor(obs_dim, goal_dim, action_dim, hidden),
+        actor=(make_stochastic_actor if stochastic else make_actor)(obs_dim, goal_dim, action_dim, hidden),
         critic=make_critic(obs_dim, goal_dim, action_dim, hidden),
-        exploration=GaussianAndRandomActions(cfg.noise_sigma, cfg.random_action_share),
+        exploration=None if stochastic else GaussianAndRandomActions(cfg.noise_sigma, cfg.random_action_share),
     )

@@ -8,7 +8,7 @@ import torch
 from omegaconf import DictConfig
 from torchrl.collectors import Collector
 from torchrl.envs import EnvBase, TransformedEnv
-from torchrl.objectives import SoftUpdate, TD3Loss, ValueEstimators
+from torchrl.objectives import SACLoss, SoftUpdate, TD3Loss, ValueEstimators
 
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.envs import PandaEnv
@@ -19,7 +19,7 @@ from torchrl_demoaug.learner.preplay import PrePlay
 from torchrl_demoaug.learner.replay import make_replay_buffer
 from torchrl_demoaug.tasks import TASKS
 
-ALGOS = ("ddpg", "td3")
+ALGOS = ("ddpg", "td3", "sac")
 
 
 def validate(cfg: DictConfig) -> None:
@@ -74,17 +74,23 @@ def make_loss(cfg: DictConfig, agent: Agent, env: EnvBase):
         loss = DDPGHERLoss(agent.actor, agent.critic, gamma=algo.gamma, action_l2=algo.action_l2,
                            clip_target=algo.clip_target)
         actor_params, critic_params = loss.actor_network_params, loss.value_network_params
-    else:
+    elif algo.name == "td3":
         loss = TD3Loss(agent.actor, agent.critic, action_spec=env.full_action_spec_unbatched["action"],
                        num_qvalue_nets=2, policy_noise=algo.policy_noise, noise_clip=algo.noise_clip)
         loss.make_value_estimator(ValueEstimators.TD0, gamma=algo.gamma)
         actor_params, critic_params = loss.actor_network_params, loss.qvalue_network_params
-    optimizer = torch.optim.Adam(
-        [
-            {"params": list(actor_params.values(True, True)), "lr": algo.lr_actor},
-            {"params": list(critic_params.values(True, True)), "lr": algo.lr_critic},
-        ]
-    )
+    else:
+        loss = SACLoss(agent.actor, agent.critic, num_qvalue_nets=2, alpha_init=algo.alpha_init,
+                       action_spec=env.full_action_spec_unbatched["action"])
+        loss.make_value_estimator(ValueEstimators.TD0, gamma=algo.gamma)
+        actor_params, critic_params = loss.actor_network_params, loss.qvalue_network_params
+    groups = [
+        {"params": list(actor_params.values(True, True)), "lr": algo.lr_actor},
+        {"params": list(critic_params.values(True, True)), "lr": algo.lr_critic},
+    ]
+    if algo.name == "sac":
+        groups.append({"params": [loss.log_alpha], "lr": algo.lr_alpha})
+    optimizer = torch.optim.Adam(groups)
     return loss, SoftUpdate(loss, tau=algo.tau), optimizer
 
 

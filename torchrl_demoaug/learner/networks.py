@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import torch
-from tensordict.nn import TensorDictModule
+from tensordict.nn import NormalParamExtractor, TensorDictModule, TensorDictSequential
 from torch import nn
-from torchrl.modules import MLP, ValueOperator
+from torchrl.modules import MLP, ProbabilisticActor, TanhNormal, ValueOperator
 
 ACTOR_IN_KEYS = ["observation_norm", "goal_norm"]
 
@@ -31,3 +31,19 @@ def make_critic(obs_dim: int, goal_dim: int, action_dim: int, hidden: tuple[int,
     """``Q(obs, goal, action)``, writing ``state_action_value``."""
     mlp = MLP(in_features=obs_dim + goal_dim + action_dim, out_features=1, num_cells=list(hidden), activation_class=nn.ReLU)
     return ValueOperator(_Concat(mlp, squash=False), in_keys=[*ACTOR_IN_KEYS, "action"])
+
+
+def make_stochastic_actor(
+    obs_dim: int, goal_dim: int, action_dim: int, hidden: tuple[int, ...] = (256, 256, 256)
+) -> ProbabilisticActor:
+    """SAC's policy: a tanh-squashed Gaussian over actions (its mode when deterministic)."""
+    mlp = MLP(in_features=obs_dim + goal_dim, out_features=2 * action_dim, num_cells=list(hidden),
+              activation_class=nn.ReLU)
+    params = TensorDictSequential(
+        TensorDictModule(_Concat(mlp, squash=False), in_keys=ACTOR_IN_KEYS, out_keys=["params"]),
+        TensorDictModule(NormalParamExtractor(), in_keys=["params"], out_keys=["loc", "scale"]),
+    )
+    return ProbabilisticActor(
+        params, in_keys=["loc", "scale"], out_keys=["action"], distribution_class=TanhNormal,
+        distribution_kwargs={"low": -1.0, "high": 1.0}, return_log_prob=True,
+    )
