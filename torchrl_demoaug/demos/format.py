@@ -189,16 +189,20 @@ def _parse_waypoint(path: Path, line_no: int, text: str) -> list[float]:
     return row
 
 
+def read_lines(path: Path) -> list[str]:
+    """The lines of a text file, or a DemoFormatError naming it when it is not UTF-8."""
+    try:
+        return path.read_text(encoding="utf-8").splitlines()
+    except UnicodeDecodeError as error:
+        raise DemoFormatError(path, f"not UTF-8 text ({error})") from None
+
+
 def load(path: str | os.PathLike, task: str | None = None) -> Demonstration:
     """Read a demonstration file; with ``task`` given, also check that it is a demonstration of that task."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as error:
-        raise DemoFormatError(path, f"not UTF-8 text ({error})") from None
-    lines = text.splitlines()
+    lines = read_lines(path)
     if not lines or not lines[0].strip():
-        raise DemoFormatError(path, "the file is empty" if not text else "line 1 must be the header", 1)
+        raise DemoFormatError(path, "the file is empty" if not lines else "line 1 must be the header", 1)
     header = _parse_header(path, lines[0])
     if task is not None and header["task"] != task:
         raise DemoFormatError(path, f"a demonstration of task {header['task']!r}, expected {task!r}", 1)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from torchrl_demoaug.demos.format import DemoFormatError, Demonstration
+from torchrl_demoaug.demos.format import DemoFormatError, Demonstration, read_lines
 from torchrl_demoaug.robot import MAX_GRIPPER_WIDTH
 
 SHIPPED_DIR = Path(__file__).resolve().parents[2] / "demos" / "oculus"
@@ -97,11 +97,7 @@ DEFAULT_DEMO_FOR_TASK = {"push": "push_pickup", "pick_and_place": "pick_and_plac
 def read_vr_frames(path: str | os.PathLike) -> np.ndarray:
     """The raw rows ``[n_frames, 4]`` of a recording: VR x, y, z and finger, frame numbers checked."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as error:
-        raise DemoFormatError(path, f"not UTF-8 text ({error})") from None
-    lines = text.splitlines()
+    lines = read_lines(path)
     while lines and not lines[-1].strip():
         lines.pop()
     if not lines:
