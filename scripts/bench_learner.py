@@ -112,7 +112,7 @@ def main() -> None:
     torch.set_num_threads(args.threads)
     torch.manual_seed(0)
     print(f"torch threads: {args.threads}; medians of {args.repeats} interleaved repeats of {args.updates} updates\n")
-    print("| batch | torchrl DDPGHERLoss (updates/s) | hand-written PyTorch (updates/s) | plain / torchrl time |")
+    print("| batch | torchrl DDPGHERLoss (updates/s) | hand-written PyTorch (updates/s) | torchrl time / plain time |")
     print("|---|---|---|---|")
     for n in args.batch:
         batch = random_batch(n, torch.Generator().manual_seed(n))
