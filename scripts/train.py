@@ -23,19 +23,15 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.learner.agent import make_agent
 from torchrl_demoaug.learner.checkpoint import find_checkpoint, load_checkpoint, rng_state, save_checkpoint, set_rng_state
-from torchrl_demoaug.demos.generated import GeneratedSuccesses
-from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.learner.demo_sources import initial_demo_episodes
 from torchrl_demoaug.learner.evaluation import evaluate, record_video
 from torchrl_demoaug.learner.factories import (
-    make_buffer, make_collector, make_eval_env, make_loss, make_train_env, validate,
+    make_buffer, make_collector, make_eval_env, make_generated_successes, make_loss, make_train_env, validate,
 )
 from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger
 from torchrl_demoaug.learner.replay import episodes_for_storage
-from torchrl_demoaug.tasks import make_task
 
 log = logging.getLogger("train")
 OmegaConf.register_new_resolver("resume_or", lambda resume, default: resume if resume else default, replace=True)
@@ -73,11 +69,7 @@ def main(cfg: DictConfig) -> float:
     agent = make_agent(obs_dim, goal_dim, env.action_spec.shape[-1], cfg.algo).to(device)
     loss, target_update, optimizer = make_loss(cfg, agent, env)
     buffer = make_buffer(cfg, env)
-    generated = None
-    if cfg.demo.source == "generated_successes":
-        noise = NoiseRanges(sigma=tuple(cfg.demo.noise.sigma), theta=tuple(cfg.demo.noise.theta))
-        generation_sim = TaskSimulation(make_task(cfg.env.task), num_worlds=cfg.demo.num_worlds, seed=cfg.seed)
-        generated = GeneratedSuccesses(generation_sim, noise, seed=cfg.seed)
+    generated = make_generated_successes(cfg)  # None unless demo=generated_successes
 
     start_epoch, env_steps, wall_clock, run_id = 0, 0, 0.0, None
     checkpoint = find_checkpoint(run_dir) if resuming else None

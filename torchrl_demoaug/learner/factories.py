@@ -10,14 +10,15 @@ from torchrl.collectors import Collector
 from torchrl.envs import EnvBase, TransformedEnv
 from torchrl.objectives import SACLoss, SoftUpdate, TD3Loss, ValueEstimators
 
+from torchrl_demoaug.demos.generated import GeneratedSuccesses
 from torchrl_demoaug.demos.noise import NoiseRanges
-from torchrl_demoaug.envs import PandaEnv
+from torchrl_demoaug.envs import PandaEnv, TaskSimulation
 from torchrl_demoaug.learner.agent import Agent
 from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration
 from torchrl_demoaug.learner.loss import DDPGHERLoss
 from torchrl_demoaug.learner.preplay import PrePlay
 from torchrl_demoaug.learner.replay import make_replay_buffer
-from torchrl_demoaug.tasks import TASKS
+from torchrl_demoaug.tasks import TASKS, make_task
 
 ALGOS = ("ddpg", "td3", "sac")
 
@@ -105,6 +106,15 @@ def make_buffer(cfg: DictConfig, env: EnvBase):
         her_k=cfg.buffer.her_k,
         seed=cfg.seed,
     )
+
+
+def make_generated_successes(cfg: DictConfig) -> GeneratedSuccesses | None:
+    """The "generated successes" ablation's augmenter, with a sim of its own; None for other demo sources."""
+    if cfg.demo.source != "generated_successes":
+        return None
+    noise = NoiseRanges(sigma=tuple(cfg.demo.noise.sigma), theta=tuple(cfg.demo.noise.theta))
+    sim = TaskSimulation(make_task(cfg.env.task), num_worlds=cfg.demo.num_worlds, seed=cfg.seed)
+    return GeneratedSuccesses(sim, noise, seed=cfg.seed)
 
 
 def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:
