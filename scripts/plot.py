@@ -24,8 +24,8 @@ from omegaconf import OmegaConf  # noqa: E402
 
 
 def experiment_name(cfg) -> str:
-    # Runs made before experiments carried a name are labelled by task and demo.
-    default = f"{cfg.env.task}_{cfg.demo.source}" + (f"_{cfg.demo.name}" if cfg.demo.source != "none" else "")
+    # Runs made before experiments carried a name: label them as the presets do.
+    default = f"{cfg.env.task}_baseline" if cfg.demo.source == "none" else f"{cfg.env.task}_{cfg.demo.source}_{cfg.demo.name}"
     return str(OmegaConf.select(cfg, "name", default=default))
 
 
