@@ -131,9 +131,6 @@ class AgentAndDemoStorage(Storage):
     def contains(self, item):
         return self.agent.contains(item)
 
-    def __getstate__(self):
-        return self.__dict__.copy()
-
 
 class DemoShareSampler(Sampler):
     """Exactly ``round(demo_share * batch_size)`` rows from the demo storage, the rest
