@@ -61,19 +61,27 @@ class AgentAndDemoStorage(Storage):
         self.agent = LazyTensorStorage(max_agent_episodes, device=device)
         self.demo = LazyTensorStorage(max_demo_episodes, device=device)
         self._demo_cursor = 0
+        self.horizon: int | None = None  # steps per episode, fixed by the first episodes written
+
+    def _check_horizon(self, episodes: TensorDictBase, source: str) -> None:
+        steps = episodes.shape[-1]
+        if self.horizon is None:
+            self.horizon = steps
+        elif steps != self.horizon:
+            raise ValueError(
+                f"{source} episodes have {steps} steps but stored episodes have {self.horizon}: "
+                "was the demo buffer generated for another task?"
+            )
 
     # -- writing -------------------------------------------------------------------
     def set(self, cursor, data, *, set_cursor: bool = True):
+        self._check_horizon(data, "agent")
         return self.agent.set(cursor, data, set_cursor=set_cursor)
 
     def add_demos(self, episodes: TensorDictBase) -> None:
         """Append demo episodes ``[E, T]`` (round-robin once the demo storage is full)."""
         episodes = episodes.select(*TRANSITION_KEYS)
-        if len(self.agent) and episodes.shape[1] != self.agent[0].shape[0]:
-            raise ValueError(
-                f"demo episodes have {episodes.shape[1]} steps but agent episodes have {self.agent[0].shape[0]}: "
-                "was the demo buffer generated for another task?"
-            )
+        self._check_horizon(episodes, "demo")
         index = (torch.arange(episodes.shape[0]) + self._demo_cursor) % self.demo.max_size
         self.demo.set(index, episodes)
         self._demo_cursor = int(index[-1] + 1) % self.demo.max_size
@@ -103,12 +111,18 @@ class AgentAndDemoStorage(Storage):
 
     # -- state ---------------------------------------------------------------------
     def state_dict(self) -> dict:
-        return {"agent": self.agent.state_dict(), "demo": self.demo.state_dict(), "demo_cursor": self._demo_cursor}
+        return {
+            "agent": self.agent.state_dict(),
+            "demo": self.demo.state_dict(),
+            "demo_cursor": self._demo_cursor,
+            "horizon": self.horizon,
+        }
 
     def load_state_dict(self, state_dict: dict) -> None:
         self.agent.load_state_dict(state_dict["agent"])
         self.demo.load_state_dict(state_dict["demo"])
         self._demo_cursor = state_dict["demo_cursor"]
+        self.horizon = state_dict["horizon"]
 
     def dumps(self, path) -> None:
         path = Path(path)
@@ -116,14 +130,15 @@ class AgentAndDemoStorage(Storage):
         for name, storage in (("agent", self.agent), ("demo", self.demo)):
             if len(storage):
                 storage.dumps(path / name)
-        (path / "demo_cursor.json").write_text(json.dumps({"demo_cursor": self._demo_cursor}))
+        (path / "cursor.json").write_text(json.dumps({"demo_cursor": self._demo_cursor, "horizon": self.horizon}))
 
     def loads(self, path) -> None:
         path = Path(path)
         for name, storage in (("agent", self.agent), ("demo", self.demo)):
             if (path / name).exists():
                 storage.loads(path / name)
-        self._demo_cursor = json.loads((path / "demo_cursor.json").read_text())["demo_cursor"]
+        meta = json.loads((path / "cursor.json").read_text())
+        self._demo_cursor, self.horizon = meta["demo_cursor"], meta["horizon"]
 
     def _empty(self) -> None:
         self.agent._empty()
@@ -155,7 +170,7 @@ class DemoShareSampler(Sampler):
         if n_agent and not n_agent_eps:
             raise RuntimeError("the agent storage is empty: collect episodes before sampling")
         g = self.generator
-        horizon = storage.agent[0].shape[0] if n_agent_eps else storage.demo[0].shape[0]
+        horizon = storage.horizon
 
         agent_ep = torch.randint(n_agent_eps or 1, (n_agent,), generator=g)
         agent_t = torch.randint(horizon, (n_agent,), generator=g)
