@@ -30,6 +30,7 @@ from torchrl_demoaug.learner.evaluation import evaluate, record_video
 from torchrl_demoaug.learner.factories import (
     make_buffer, make_collector, make_eval_env, make_generated_successes, make_loss, make_train_env, validate,
 )
+from torchrl_demoaug.learner.loss import update_loss
 from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger
 from torchrl_demoaug.learner.replay import episodes_for_storage
 
@@ -52,7 +53,9 @@ def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool]:
     unknown = [o for o in overrides if OmegaConf.select(saved, o.split("=", 1)[0]) is None]
     if unknown:
         raise ValueError(f"on resume only plain overrides of existing keys apply; not: {', '.join(unknown)}")
-    return OmegaConf.merge(saved, OmegaConf.from_dotlist(overrides)), run_dir, True
+    # Keys added to conf/ since the run was saved take their defaults; everything the run saved wins.
+    defaults = OmegaConf.create(OmegaConf.to_container(cfg))
+    return OmegaConf.merge(defaults, saved, OmegaConf.from_dotlist(overrides)), run_dir, True
 
 
 @hydra.main(config_path="../conf", config_name="train", version_base="1.3")
@@ -97,7 +100,7 @@ def main(cfg: DictConfig) -> float:
     for epoch in range(start_epoch, cfg.epochs):
         epoch_start, collect_time, update_time = time.perf_counter(), 0.0, 0.0
         losses, train_success = [], []
-        for _ in range(cycles):
+        for cycle in range(cycles):
             # collect: one episode in every world
             t0 = time.perf_counter()
             collected = next(batches).reshape(-1, env.task.max_episode_steps)  # [episodes, T]
@@ -112,12 +115,12 @@ def main(cfg: DictConfig) -> float:
             env_steps += episodes.numel()
             t1 = time.perf_counter()
             # learn: a share of every batch from the demo storage, hindsight goals on agent rows
-            for _ in range(cfg.scale.updates_per_cycle):
+            first_update = (epoch * cycles + cycle) * cfg.scale.updates_per_cycle
+            for update in range(first_update, first_update + cfg.scale.updates_per_cycle):
                 batch = agent.normalizer(buffer.sample().to(device))
                 out = loss(batch)
-                total = sum(v for k, v in out.items() if k.startswith("loss_"))
                 optimizer.zero_grad()
-                total.backward()
+                update_loss(out, update, cfg.algo.policy_delay).backward()
                 optimizer.step()
                 losses.append(out.detach())
             target_update.step()

@@ -127,3 +127,9 @@ def test_buffer_state_round_trip(tmp_path):
     assert len(restored) == len(rb) and restored.storage.num_demo_episodes() == 5
     a, b = rb.sample(), restored.sample()
     assert torch.equal(a["observation"], b["observation"]) and torch.equal(a["desired_goal"], b["desired_goal"])
+
+
+def test_loading_a_buffer_written_by_something_else_names_the_problem(tmp_path):
+    (tmp_path / "rb" / "agent").mkdir(parents=True)
+    with pytest.raises(FileNotFoundError, match="no cursor.json"):
+        _buffer().loads(tmp_path / "rb")

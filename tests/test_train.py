@@ -78,6 +78,7 @@ def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):
         (["env=push", "demo=human", "demo.name=stack"], "is a 'stack' demonstration but the task is 'push'"),
         (["+exp=no_such_experiment"], "Could not find 'exp/no_such_experiment'"),
         (["resume=/nonexistent/run"], "no train_config.yaml there"),
+        (["env=push", "algo=td3", "algo.policy_delay=0"], "algo.policy_delay=0 must be an integer >= 1"),
     ],
 )
 def test_bad_configs_fail_before_training_with_the_fix(tmp_path, overrides, message):
@@ -98,3 +99,17 @@ def test_alternative_algorithms_train_with_the_same_buffer(tmp_path, algo):
     assert float(row["loss_critic"]) > 0 and int(row["demo_episodes"]) == 4
     policy, cfg, _ = load_policy(run)
     assert cfg["algo"]["name"] == algo
+
+
+def test_resume_fills_keys_added_to_conf_since_the_run_was_saved(tmp_path):
+    from omegaconf import OmegaConf
+
+    run = tmp_path / "reach"
+    train(tmp_path, "env=reach", "scale=tiny", "epochs=1", f"hydra.run.dir={run}")
+    # A run saved before `collector` and `algo.policy_delay` existed.
+    saved = OmegaConf.load(run / "train_config.yaml")
+    del saved["collector"]
+    del saved.algo["policy_delay"]
+    OmegaConf.save(saved, run / "train_config.yaml")
+    train(tmp_path, f"resume={run}", "epochs=2")
+    assert [r["epoch"] for r in metrics(run)] == ["0", "1"]

@@ -5,3 +5,4 @@ defaults:
 name: td3
 policy_noise: 0.2
 noise_clip: 0.5
+policy_delay: 2         # TD3's delayed policy updates (the critic learns every update)

@@ -29,6 +29,8 @@ def validate(cfg: DictConfig) -> None:
         raise ValueError(f"env.task={cfg.env.task!r} is not a task; use one of {', '.join(TASKS)}")
     if cfg.algo.name not in ALGOS:
         raise ValueError(f"algo={cfg.algo.name!r} is not supported; use one of {', '.join(ALGOS)}")
+    if not (isinstance(cfg.algo.policy_delay, int) and cfg.algo.policy_delay >= 1):
+        raise ValueError(f"algo.policy_delay={cfg.algo.policy_delay} must be an integer >= 1 (1: DDPG, 2: TD3's delay)")
     if cfg.demo.source not in SOURCES:
         raise ValueError(f"demo.source={cfg.demo.source!r} is unknown; use one of {', '.join(SOURCES)}")
     if not 0.0 <= cfg.demo.share <= 1.0:

@@ -1,6 +1,7 @@
 """DDPG as in the paper's code: torchrl's ``DDPGLoss`` plus an action-L2
 penalty on the actor and a critic target clipped to the range of returns a
--1/0 reward allows, [-1/(1-gamma), 0]."""
+-1/0 reward allows, [-1/(1-gamma), 0]. Also the one rule shared by every
+algorithm's update: which loss terms a given update optimises."""
 
 from __future__ import annotations
 
@@ -54,3 +55,16 @@ class DDPGHERLoss(DDPGLoss):
         action = td.get(self.actor_network.out_keys[0])
         l2 = action.pow(2).mean()
         return -q.mean() + self.action_l2 * l2, {"action_l2": l2.detach()}
+
+
+def update_loss(losses: TensorDictBase, update_index: int, policy_delay: int = 1) -> torch.Tensor:
+    """The sum of the ``loss_*`` terms to back-propagate in update number ``update_index``.
+
+    The actor's term is left out except on every ``policy_delay``-th update
+    (TD3's delayed policy updates; 1 = every update). Its parameters then get
+    no gradient at all, so Adam leaves them, and their moments, untouched.
+    """
+    if policy_delay < 1:
+        raise ValueError(f"algo.policy_delay must be >= 1, got {policy_delay}")
+    update_actor = update_index % policy_delay == 0
+    return sum(value for key, value in losses.items() if key.startswith("loss_") and (update_actor or key != "loss_actor"))

@@ -134,6 +134,10 @@ class AgentAndDemoStorage(Storage):
 
     def loads(self, path) -> None:
         path = Path(path)
+        if not (path / "cursor.json").is_file():
+            raise FileNotFoundError(
+                f"{path} holds no cursor.json: not a buffer saved by this version of torchrl-demoaug's AgentAndDemoStorage"
+            )
         for name, storage in (("agent", self.agent), ("demo", self.demo)):
             if (path / name).exists():
                 storage.loads(path / name)

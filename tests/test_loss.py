@@ -1,0 +1,63 @@
+"""The update rule every algorithm shares: which loss terms one update optimises."""
+
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+
+from tests.test_replay import _buffer
+from torchrl_demoaug.envs import PandaEnv
+from torchrl_demoaug.learner.agent import make_agent
+from torchrl_demoaug.learner.factories import make_loss
+from torchrl_demoaug.learner.loss import update_loss
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+def _learner(algo: str):
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        cfg = compose("train", overrides=["env=push", f"algo={algo}"])
+    env = PandaEnv("push", num_worlds=1, seed=0)
+    agent = make_agent(19, 3, 4, cfg.algo)
+    loss, _, optimizer = make_loss(cfg, agent, env)
+    return cfg, agent, loss, optimizer
+
+
+def _one_update(agent, loss, optimizer, update_index, policy_delay):
+    batch = agent.normalizer(_buffer(batch_size=64).sample())
+    optimizer.zero_grad()
+    update_loss(loss(batch), update_index, policy_delay).backward()
+    optimizer.step()
+
+
+def _snapshot(params):
+    return [p.detach().clone() for p in params.values(True, True)]
+
+
+def _changed(before, params):
+    return any(not torch.equal(b, p) for b, p in zip(before, params.values(True, True)))
+
+
+def test_td3_updates_its_actor_every_second_update_and_its_critic_every_update():
+    cfg, agent, loss, optimizer = _learner("td3")
+    assert cfg.algo.policy_delay == 2
+    for update_index, actor_moves in [(0, True), (1, False), (2, True), (3, False)]:
+        actor, critic = _snapshot(loss.actor_network_params), _snapshot(loss.qvalue_network_params)
+        _one_update(agent, loss, optimizer, update_index, cfg.algo.policy_delay)
+        assert _changed(actor, loss.actor_network_params) == actor_moves, update_index
+        assert _changed(critic, loss.qvalue_network_params), update_index
+
+
+def test_ddpg_updates_its_actor_every_update():
+    cfg, agent, loss, optimizer = _learner("ddpg")
+    assert cfg.algo.policy_delay == 1
+    for update_index in range(3):
+        actor = _snapshot(loss.actor_network_params)
+        _one_update(agent, loss, optimizer, update_index, cfg.algo.policy_delay)
+        assert _changed(actor, loss.actor_network_params)
+
+
+def test_policy_delay_below_one_is_refused():
+    with pytest.raises(ValueError, match="policy_delay must be >= 1"):
+        update_loss({"loss_actor": torch.tensor(1.0)}, 0, 0)
