@@ -31,7 +31,7 @@ class Agent:
             return TensorDictSequential(self.normalizer, self.actor)
         return TensorDictSequential(self.normalizer, self.actor, self.exploration)
 
-    def to(self, device) -> "Agent":
+    def to(self, device) -> Agent:
         for module in (self.normalizer, self.actor, self.critic):
             module.to(device)
         return self

@@ -20,8 +20,8 @@ from tensordict import TensorDict, TensorDictBase
 
 from torchrl_demoaug.demos import format as demo_format
 from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, load_demo_buffer, stack_episodes
-from torchrl_demoaug.demos.nonhuman import oracle_demonstration
 from torchrl_demoaug.demos.noise import NoiseRanges
+from torchrl_demoaug.demos.nonhuman import oracle_demonstration
 from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, load_shipped
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.tasks import make_task
