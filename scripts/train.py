@@ -153,7 +153,7 @@ def main(cfg: DictConfig) -> float:
             for key, value in row.items():
                 wandb_logger.log_scalar(key, value, step=epoch)
         if cfg.video_every and (epoch + 1) % cfg.video_every == 0:
-            video = record_video(eval_env, agent.policy, run_dir / "videos" / f"epoch_{epoch:04d}.mp4")
+            video = record_video(eval_env, agent.policy, run_dir / "videos" / f"epoch_{epoch:04d}.mp4", device=device)
             if wandb_logger is not None:
                 import wandb
 

@@ -79,6 +79,9 @@ def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):
         (["+exp=no_such_experiment"], "Could not find 'exp/no_such_experiment'"),
         (["resume=/nonexistent/run"], "no train_config.yaml there"),
         (["env=push", "algo=td3", "algo.policy_delay=0"], "algo.policy_delay=0 must be an integer >= 1"),
+        (["env=push", "device=banana"], "device='banana' is not a torch device"),
+        pytest.param(["env=push", "device=cuda"], "torch sees no CUDA GPU", id="cuda-without-gpu",
+                     marks=pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has a GPU")),
     ],
 )
 def test_bad_configs_fail_before_training_with_the_fix(tmp_path, overrides, message):
@@ -113,3 +116,12 @@ def test_resume_fills_keys_added_to_conf_since_the_run_was_saved(tmp_path):
     OmegaConf.save(saved, run / "train_config.yaml")
     train(tmp_path, f"resume={run}", "epochs=2")
     assert [r["epoch"] for r in metrics(run)] == ["0", "1"]
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA GPU")
+def test_networks_and_updates_run_on_a_gpu(tmp_path):
+    run = tmp_path / "cuda"
+    train(tmp_path, "+exp=push_drag", "device=cuda", "scale=tiny", "epochs=1", "demo.n_episodes=4",
+          "demo.num_worlds=8", "video_every=1", f"hydra.run.dir={run}")
+    assert float(metrics(run)[0]["loss_critic"]) > 0
+    assert (run / "videos" / "epoch_0000.mp4").is_file()

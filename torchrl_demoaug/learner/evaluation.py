@@ -18,8 +18,9 @@ def evaluate(env, policy, device="cpu") -> float:
 
 
 @torch.no_grad()
-def record_video(env, policy, path: Path, camera: str = "front", size=(512, 384), fps: int = 25) -> Path:
-    """An mp4 of one deterministic episode in world 0 of ``env``."""
+def record_video(env, policy, path: Path, camera: str = "front", size=(512, 384), fps: int = 25,
+                 device="cpu") -> Path:
+    """An mp4 of one deterministic episode in world 0 of ``env`` (the policy's parameters on ``device``)."""
     import imageio
 
     frames = []
@@ -27,7 +28,7 @@ def record_video(env, policy, path: Path, camera: str = "front", size=(512, 384)
     with set_exploration_type(ExplorationType.DETERMINISTIC):
         for _ in range(env.task.max_episode_steps):
             frames.append(env.render(0, camera, *size))
-            td = env.step(policy(td))["next"]
+            td = env.step(policy(td.to(device)).to("cpu"))["next"]
     frames.append(env.render(0, camera, *size))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -25,6 +25,12 @@ ALGOS = ("ddpg", "td3", "sac")
 
 def validate(cfg: DictConfig) -> None:
     """Fail before any work starts, with a message that names the fix."""
+    try:
+        device = torch.device(cfg.device)
+    except RuntimeError as error:
+        raise ValueError(f"device={cfg.device!r} is not a torch device; use cpu or cuda[:N]") from error
+    if device.type == "cuda" and not torch.cuda.is_available():
+        raise ValueError(f"device={cfg.device}: torch sees no CUDA GPU on this machine; use device=cpu")
     if cfg.env.task not in TASKS:
         raise ValueError(f"env.task={cfg.env.task!r} is not a task; use one of {', '.join(TASKS)}")
     if cfg.algo.name not in ALGOS:

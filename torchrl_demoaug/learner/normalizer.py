@@ -29,7 +29,8 @@ class RunningNormalizer(nn.Module):
 
     @torch.no_grad()
     def update(self, x: torch.Tensor) -> None:
-        x = x.reshape(-1, x.shape[-1]).clamp(-self.raw_clip, self.raw_clip).double()
+        # Episodes arrive from the CPU storage while the statistics may live on a GPU.
+        x = x.to(self.total.device).reshape(-1, x.shape[-1]).clamp(-self.raw_clip, self.raw_clip).double()
         self.total += x.sum(0)
         self.total_sq += (x * x).sum(0)
         self.count += x.shape[0]
