@@ -3,13 +3,10 @@
 The operator drives the end effector from the keyboard through the hardware
 env, so the safety limits hold and the scene (block starts, goals) comes
 from the perception. Every step's measured end-effector position and gripper
-width becomes a waypoint. Keys (one press = one control step of motion;
-holding a key repeats it):
-
-    w / s   +x / -x        a / d   +y / -y        r / f   +z / -z
-    space   close / open the gripper
-    m       mark the task's next segment (pick_and_place: z_start, stack: switch)
-    q       finish the demonstration
+width becomes a waypoint. The keys are the teleop keyboard device's
+(torchrl_demoaug/teleop/keyboard.py: w/s, a/d, r/f move along x, y, z; space
+toggles the gripper; m marks a segment; q finishes); one press is one control
+step of motion, and holding a key repeats it.
 
 Any source with the same ``poll()`` (a SpaceMouse, a VR controller) can
 stand in for the keyboard.
@@ -17,11 +14,6 @@ stand in for the keyboard.
 
 from __future__ import annotations
 
-import os
-import select
-import sys
-import termios
-import tty
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,15 +23,9 @@ import torch
 
 from torchrl_demoaug.demos.format import REQUIRED_SEGMENTS, Demonstration
 from torchrl_demoaug.hardware.env import FrankaHardwareEnv
+from torchrl_demoaug.teleop.keyboard import KeyboardDevice, terminal_keys
+from torchrl_demoaug.teleop.messages import parse_message
 
-_DIRECTIONS = {
-    "w": (1, 0, 0),
-    "s": (-1, 0, 0),
-    "a": (0, 1, 0),
-    "d": (0, -1, 0),
-    "r": (0, 0, 1),
-    "f": (0, 0, -1),
-}
 OPEN, CLOSE = 1.0, -1.0
 
 
@@ -51,48 +37,31 @@ class TeleopCommand:
 
 
 class KeyboardTeleop:
-    """Reads key presses from ``fd`` (a terminal in cbreak mode, or any pipe) without blocking."""
+    """The teleop keyboard device (torchrl_demoaug/teleop/keyboard.py) read as env actions.
+
+    The device moves a virtual controller by one unit per key press; here each
+    unit of its displacement since the last poll is ``speed`` of the full action.
+    """
 
     def __init__(self, fd: int, speed: float = 0.5):
-        self.fd = fd
+        self.device = KeyboardDevice(fd, step=1.0)
         self.speed = speed  # fraction of the full action per key press
-        self.gripper = OPEN
 
     @classmethod
     @contextmanager
     def from_terminal(cls, speed: float = 0.5):
         """Keys from stdin, unbuffered and not echoed, for the duration of the block (Ctrl-C still works)."""
-        fd = sys.stdin.fileno()
-        saved = termios.tcgetattr(fd)
-        tty.setcbreak(fd)
-        try:
+        with terminal_keys() as fd:
             yield cls(fd, speed)
-        finally:
-            termios.tcsetattr(fd, termios.TCSADRAIN, saved)
-
-    def _pending_keys(self) -> str:
-        keys = b""
-        while select.select([self.fd], [], [], 0.0)[0]:
-            chunk = os.read(self.fd, 64)
-            if not chunk:
-                break
-            keys += chunk
-        return keys.decode(errors="ignore").lower()
 
     def poll(self) -> TeleopCommand:
-        direction = np.zeros(3)
-        mark = finish = False
-        for key in self._pending_keys():
-            if key in _DIRECTIONS:
-                direction += _DIRECTIONS[key]
-            elif key == " ":
-                self.gripper = CLOSE if self.gripper == OPEN else OPEN
-            elif key == "m":
-                mark = True
-            elif key == "q":
-                finish = True
-        action = np.concatenate([np.clip(direction * self.speed, -1.0, 1.0), [self.gripper]])
-        return TeleopCommand(action, mark, finish)
+        before = self.device.position
+        messages = [parse_message(raw) for raw in self.device.poll()]
+        displacement = self.device.position - before
+        buttons = set().union(*(m.buttons for m in messages))
+        gripper = CLOSE if self.device.grip > 0.5 else OPEN
+        action = np.concatenate([np.clip(displacement * self.speed, -1.0, 1.0), [gripper]])
+        return TeleopCommand(action, "mark" in buttons, "finish" in buttons)
 
 
 def record_demonstration(env: FrankaHardwareEnv, teleop, path: str | Path, description: str = "") -> Demonstration:
