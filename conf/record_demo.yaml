@@ -7,6 +7,7 @@ task: pick_and_place        # push | pick_and_place | stack
 device: keyboard            # webxr | spacemouse | keyboard
 seed: 0                     # the scene: block starts and goal
 out: demos/recorded/${task}.jsonl   # the demonstration
+overwrite: false            # an existing demonstration (or its log) at out is kept unless this is true
 log: null                   # the raw message log (null: beside out, as <out>.teleop.jsonl)
 replay: null                # a teleop log to replay instead of recording
 viewer: auto                # auto (MuJoCo viewer with a display, else the web page) | mujoco | web | none

@@ -111,13 +111,18 @@ def main(cfg: DictConfig) -> None:
             f"device must be one of {DEVICES} (got {cfg.device!r}), viewer one of {VIEWERS} (got {cfg.viewer!r})"
         )
     out = Path(cfg.out)
+    live_log = Path(cfg.log) if cfg.log is not None else out.with_name(out.name + ".teleop.jsonl")
+    # Checked before the session starts, so nobody records a demo that cannot be saved.
+    existing = [p for p in (out, None if cfg.replay is not None else live_log) if p is not None and p.exists()]
+    if existing and not cfg.overwrite:
+        sys.exit(f"{', '.join(map(str, existing))} already exist(s): choose another out=, or overwrite=true to replace")
     if cfg.replay is not None:
         log_path = Path(cfg.replay)
         recorder = replay(log_path)
         started = read_log(log_path)[0]["started"]
         print(f"replayed {log_path}: {recorder.ticks} ticks, {recorder.stats.accepted} messages")
     else:
-        log_path = Path(cfg.log) if cfg.log is not None else out.with_name(out.name + ".teleop.jsonl")
+        log_path = live_log
         recorder, started = record_live(cfg, log_path)
     try:
         demo = recorder.demonstration({"log": str(log_path), "recorded": started})

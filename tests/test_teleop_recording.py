@@ -138,6 +138,14 @@ def test_record_demo_script_replays_a_log_saves_the_demo_and_runs_the_augmentati
     assert demo.source["log"] == str(log.path) and demo.source["recorded"] == log.header["started"]
     header = json.loads(out.read_text().splitlines()[0])
     assert header["source"]["messages"]["rejected"] == {"not_json": 1, "binary": 1, "oversized": 1}
+    # A second run to the same out keeps the saved demonstration and says how to replace it.
+    saved = out.read_bytes()
+    again = subprocess.run(
+        [sys.executable, str(script), *overrides, f"hydra.run.dir={tmp_path / 'hydra'}"],
+        capture_output=True, text=True, timeout=300, check=False, cwd=tmp_path,
+    )
+    assert again.returncode != 0 and "already exist(s)" in again.stderr and "overwrite=true" in again.stderr
+    assert out.read_bytes() == saved
 
 
 def test_a_careful_recording_makes_augmented_episodes_succeed():
