@@ -2,7 +2,7 @@
 on the same batch, side by side in one run (results: docs/BENCHMARKS.md).
 
 Both do the same work per update: actor and critic forward and backward with
-the action-L2 penalty and the clipped TD0 target, one Adam step. The torchrl
+the action-L2 penalty and the clipped TD0 target, one (fused) Adam step. The torchrl
 side is exactly what scripts/train.py runs (DDPGHERLoss over the agent's
 TensorDictModules); the plain side uses ``nn.Sequential`` and tensors.
 
@@ -22,6 +22,7 @@ os.environ.setdefault("RL_WARNINGS", "False")  # the target networks are moved b
 import torch
 from torch import nn
 
+from torchrl_demoaug.learner.factories import make_optimizer
 from torchrl_demoaug.learner.loss import DDPGHERLoss
 from torchrl_demoaug.learner.networks import make_actor, make_critic
 from torchrl_demoaug.learner.normalizer import ObservationGoalNormalizer
@@ -56,7 +57,7 @@ class TorchRLUpdate:
     def __init__(self):
         self.loss = DDPGHERLoss(make_actor(OBS, GOAL, ACT), make_critic(OBS, GOAL, ACT), gamma=GAMMA)
         params = [*self.loss.actor_network_params.values(True, True), *self.loss.value_network_params.values(True, True)]
-        self.optimizer = torch.optim.Adam(params, lr=1e-3)
+        self.optimizer = make_optimizer([{"params": params, "lr": 1e-3}])
 
     def __call__(self, batch) -> None:
         out = self.loss(batch)
@@ -74,7 +75,7 @@ class PlainUpdate:
     def __init__(self):
         self.actor, self.critic = mlp(OBS + GOAL, ACT), mlp(OBS + GOAL + ACT, 1)
         self.actor_target, self.critic_target = copy.deepcopy(self.actor), copy.deepcopy(self.critic)
-        self.optimizer = torch.optim.Adam([*self.actor.parameters(), *self.critic.parameters()], lr=1e-3)
+        self.optimizer = make_optimizer([{"params": [*self.actor.parameters(), *self.critic.parameters()], "lr": 1e-3}])
 
     def __call__(self, batch) -> None:
         x = torch.cat([batch["observation_norm"], batch["goal_norm"]], -1)
