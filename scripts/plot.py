@@ -66,17 +66,23 @@ def summarize(runs, threshold: float) -> list[str]:
     return lines
 
 
-def plot(runs, x_key: str, out: Path, title: str) -> None:
+Y_LABELS = {
+    "eval_success": "success rate (deterministic policy)",
+    "train_success": "success rate (training episodes, with exploration)",
+}
+
+
+def plot(runs, x_key: str, y_key: str, out: Path, title: str) -> None:
     fig, ax = plt.subplots(figsize=(6, 4))
     for name, seeds in sorted(runs.items()):
         n = min(len(s["epoch"]) for s in seeds)
         x = np.mean([s[x_key][:n] for s in seeds], axis=0)
-        success = np.stack([s["eval_success"][:n] for s in seeds])
+        success = np.stack([s[y_key][:n] for s in seeds])
         mean, std = success.mean(0), success.std(0)
         ax.plot(x, mean, label=f"{name} ({len(seeds)} seeds)")
         ax.fill_between(x, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), alpha=0.2)
     ax.set_xlabel({"epoch": "epoch", "episodes": "episodes", "env_steps": "env steps"}[x_key])
-    ax.set_ylabel("success rate (deterministic policy)")
+    ax.set_ylabel(Y_LABELS[y_key])
     ax.set_ylim(-0.02, 1.02)
     ax.set_title(title)
     ax.grid(alpha=0.3)
@@ -91,11 +97,13 @@ def main() -> None:
     parser.add_argument("roots", nargs="+", type=Path)
     parser.add_argument("--out", type=Path, default=Path("learning_curves.png"))
     parser.add_argument("--x", dest="x_key", choices=["epoch", "episodes", "env_steps"], default="epoch")
+    parser.add_argument("--y", dest="y_key", choices=list(Y_LABELS), default="eval_success",
+                        help="curve to draw; the printed table is always the deterministic evaluation")
     parser.add_argument("--threshold", type=float, default=0.8)
     parser.add_argument("--title", default="")
     args = parser.parse_args()
     runs = load_runs(args.roots)
-    plot(runs, args.x_key, args.out, args.title)
+    plot(runs, args.x_key, args.y_key, args.out, args.title)
     print("\n".join(summarize(runs, args.threshold)))
     print(f"\nfigure: {args.out}")
 

@@ -1,0 +1,44 @@
+"""scripts/plot.py: curves and the first-epoch-at-threshold table, from run directories."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+COLUMNS = "epoch,eval_success,train_success,env_steps,episodes,wall_clock_s"
+
+
+def write_run(directory: Path, name: str, eval_success: list[float]) -> None:
+    directory.mkdir(parents=True)
+    (directory / "train_config.yaml").write_text(f"name: {name}\nenv: {{task: push}}\ndemo: {{source: none}}\n")
+    rows = [f"{k},{s},{s / 2},{(k + 1) * 8000},{(k + 1) * 160},{(k + 1) * 10.0}" for k, s in enumerate(eval_success)]
+    (directory / "metrics.csv").write_text("\n".join([COLUMNS, *rows]) + "\n")
+
+
+def run_plot(*args: str) -> str:
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "plot.py"), *args],
+                          capture_output=True, text=True, check=True)
+    return done.stdout
+
+
+def test_table_reports_the_first_epoch_the_seed_mean_reaches_the_threshold(tmp_path):
+    # seed means per epoch: 0.1, 0.5, 0.85, 0.9 -> first >= 0.8 at epoch 2 (24,000 steps, 30 s)
+    write_run(tmp_path / "a" / "s0", "fast", [0.0, 0.4, 0.8, 0.9])
+    write_run(tmp_path / "a" / "s1", "fast", [0.2, 0.6, 0.9, 0.9, 1.0])  # the longer seed is cut to the common 4
+    write_run(tmp_path / "b" / "s0", "slow", [0.0, 0.1, 0.2, 0.3])
+    out = run_plot(str(tmp_path), "--out", str(tmp_path / "curves.png"))
+    fast = next(line for line in out.splitlines() if line.startswith("| fast"))
+    slow = next(line for line in out.splitlines() if line.startswith("| slow"))
+    assert fast == "| fast | 2 | 4 | 0.90 ± 0.00 | 2 | 24,000 | 30 |"
+    assert "not reached" in slow
+    assert (tmp_path / "curves.png").stat().st_size > 0
+
+
+def test_training_success_curves_and_an_empty_directory(tmp_path):
+    write_run(tmp_path / "s0", "push", [0.1, 0.2])
+    run_plot(str(tmp_path), "--y", "train_success", "--x", "episodes", "--out", str(tmp_path / "train.png"))
+    assert (tmp_path / "train.png").is_file()
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    failed = subprocess.run([sys.executable, str(ROOT / "scripts" / "plot.py"), str(empty)], capture_output=True, text=True)
+    assert failed.returncode != 0 and "no metrics.csv under" in failed.stderr
