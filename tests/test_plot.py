@@ -15,10 +15,9 @@ def write_run(directory: Path, name: str, eval_success: list[float]) -> None:
     (directory / "metrics.csv").write_text("\n".join([COLUMNS, *rows]) + "\n")
 
 
-def run_plot(*args: str) -> str:
-    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "plot.py"), *args],
-                          capture_output=True, text=True, check=True)
-    return done.stdout
+def run_plot(*args: str, check: bool = True) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / "plot.py"), *args],
+                          capture_output=True, text=True, check=check)
 
 
 def test_table_reports_the_first_epoch_the_seed_mean_reaches_the_threshold(tmp_path):
@@ -26,7 +25,7 @@ def test_table_reports_the_first_epoch_the_seed_mean_reaches_the_threshold(tmp_p
     write_run(tmp_path / "a" / "s0", "fast", [0.0, 0.4, 0.8, 0.9])
     write_run(tmp_path / "a" / "s1", "fast", [0.2, 0.6, 0.9, 0.9, 1.0])  # the longer seed is cut to the common 4
     write_run(tmp_path / "b" / "s0", "slow", [0.0, 0.1, 0.2, 0.3])
-    out = run_plot(str(tmp_path), "--out", str(tmp_path / "curves.png"))
+    out = run_plot(str(tmp_path), "--out", str(tmp_path / "curves.png")).stdout
     fast = next(line for line in out.splitlines() if line.startswith("| fast"))
     slow = next(line for line in out.splitlines() if line.startswith("| slow"))
     assert fast == "| fast | 2 | 4 | 0.90 ± 0.00 | 2 | 24,000 | 30 |"
@@ -40,5 +39,5 @@ def test_training_success_curves_and_an_empty_directory(tmp_path):
     assert (tmp_path / "train.png").is_file()
     empty = tmp_path / "empty"
     empty.mkdir()
-    failed = subprocess.run([sys.executable, str(ROOT / "scripts" / "plot.py"), str(empty)], capture_output=True, text=True)
+    failed = run_plot(str(empty), check=False)
     assert failed.returncode != 0 and "no metrics.csv under" in failed.stderr

@@ -103,8 +103,8 @@ def make_loss(cfg: DictConfig, agent: Agent, env: EnvBase):
 
 
 def make_optimizer(param_groups) -> torch.optim.Optimizer:
-    # fused: one kernel for all parameters; the default per-tensor loop cost
-    # about 15% of a 256-batch update on one CPU thread.
+    # fused: one kernel for all parameters, instead of the default per-tensor
+    # loop, which is slow on CPU where torch does not pick the foreach path.
     return torch.optim.Adam(param_groups, fused=True)
 
 
