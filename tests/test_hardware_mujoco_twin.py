@@ -141,3 +141,29 @@ def test_nothing_moves_until_the_operator_confirms():
     finally:
         env.close()
         twin.close()
+
+
+def test_an_arm_driven_past_the_box_top_stops_at_it():
+    """In simulated time (unlike franky-sim, whose 1 kHz loop slows down on a loaded machine) the arm's
+    overshoot is repeatable: driven straight up, it stays within a few millimetres of the box top and
+    settles on it, and never moves faster than the speed cap."""
+    task = make_task("push")
+    box_top = sim_start_ee_position(task)[2] + 0.03
+    safety = SafetyLimits(workspace_max=(0.25, 0.3, box_top), max_ee_speed=0.2)
+    # No survey pose above the box: the block and the goal are placed where the start pose sees them.
+    env, twin = make_twin_env("push", max_episode_steps=60, safety=safety, survey_lift=None)
+    twin.operator.rearrange = lambda: twin.sim.reset_world(0, np.array([[0.08, 0.0, 0.02]]), np.array([[0.1, 0.05, 0.02]]))
+    try:
+        td = env.reset()
+        heights, speeds = [], []
+        for _ in range(60):
+            td["action"] = torch.tensor([[0.0, 0.0, 1.0, 0.0]])
+            td = env.step(td)["next"]
+            heights.append(td["observation"][0, 2].item())
+            speeds.append(np.linalg.norm(td["observation"][0, 3:6].numpy()))
+        assert max(heights) <= box_top + 0.003
+        assert abs(heights[-1] - box_top) < 0.002 and speeds[-1] < 0.01
+        assert max(speeds) < 0.2 * 1.1
+    finally:
+        env.close()
+        twin.close()

@@ -4,7 +4,10 @@ Every end-effector target is an absolute Cartesian pose in the base frame with
 the locked orientation: franky's relative motions are in the end-effector
 frame (a +y displacement moves along base -y with the hand pointing down), and
 an absolute target keeps the orientation from drifting. Each new target
-replaces the running motion, which franky blends smoothly. Speed is capped by
+replaces the running motion, which franky blends smoothly; a target the
+running motion already heads for is not sent again (replanning to the same
+pose from mid-motion, as when the workspace box holds targets on its wall,
+now and then fails in franky's planner: "error code -111"). Speed is capped by
 franky's relative dynamics factor (velocity, acceleration and jerk limits
 scaled down), on top of the env's per-step displacement cap.
 
@@ -47,6 +50,7 @@ class FrankyDriver:
         gripper_speed: float = 0.05,
         grasp_force: float = 20.0,
         gripper_tolerance: float = 0.005,
+        target_tolerance: float = 1e-4,
     ):
         if not 0.0 < relative_dynamics_factor <= 1.0:
             raise ValueError(f"relative_dynamics_factor must be in (0, 1], got {relative_dynamics_factor}")
@@ -56,6 +60,7 @@ class FrankyDriver:
         self.gripper_speed = gripper_speed
         self.grasp_force = grasp_force
         self.gripper_tolerance = gripper_tolerance
+        self.target_tolerance = target_tolerance
         self._locked_quaternion = _xyzw(LOCKED_EE_ROTATION)
         self._errors = (franky.Exception, franky.GripperException, RuntimeError)
         with self._robot_call("connect"):
@@ -66,6 +71,7 @@ class FrankyDriver:
             self.max_gripper_width = float(self.gripper.max_width)
             self._gripper_target = float(self.gripper.width)
         self._gripper_command = None
+        self._ee_target: np.ndarray | None = None  # what the running motion heads for
         self._last_tick: float | None = None
 
     @contextmanager
@@ -93,9 +99,14 @@ class FrankyDriver:
 
     def move_ee(self, position: np.ndarray) -> None:
         franky = self._franky
-        target = franky.Affine(np.asarray(position, dtype=np.float64), self._locked_quaternion)
+        position = np.asarray(position, dtype=np.float64)
         with self._robot_call("move"):
+            heading_there = self._ee_target is not None and self.robot.is_in_control
+            if heading_there and np.linalg.norm(position - self._ee_target) <= self.target_tolerance:
+                return
+            target = franky.Affine(position, self._locked_quaternion)
             self.robot.move(franky.CartesianMotion(target, franky.ReferenceType.Absolute), asynchronous=True)
+        self._ee_target = position
 
     def move_gripper(self, width: float) -> None:
         width = float(np.clip(width, 0.0, self.max_gripper_width))
@@ -141,9 +152,11 @@ class FrankyDriver:
                 here = self.robot.current_cartesian_state.pose.end_effector_pose.translation
                 target = self._franky.Affine(np.asarray(here, dtype=np.float64), self._locked_quaternion)
                 self.robot.move(self._franky.CartesianMotion(target, self._franky.ReferenceType.Absolute))
+            self._ee_target = None
 
     def recover(self) -> None:
         with self._robot_call("recover"):
+            self._ee_target = None
             if not self.robot.recover_from_errors():
                 raise RobotError("the robot's automatic error recovery failed")
 
