@@ -6,6 +6,10 @@ Every ``metrics.csv`` below the given directories is one seed of the
 experiment named in its run's ``train_config.yaml``. Also prints, per
 experiment, the first epoch at which the mean evaluation success reaches
 the threshold, with the env steps and wall clock it took.
+
+``--reference CSV`` adds another code's curve (an ``epoch`` column and one
+column of success per seed, as in docs/reference/), on the episode or
+env-step axis, drawn dashed as far as the runs go.
 """
 
 from __future__ import annotations
@@ -66,21 +70,55 @@ def summarize(runs, threshold: float) -> list[str]:
     return lines
 
 
+EPISODE_STEPS = 50  # push and pick-and-place, in both codes
+
+
+def load_reference(path: Path, episodes_per_epoch: int) -> dict[str, np.ndarray]:
+    """Columns like a run's: the seed mean of the reference's success after each of its epochs."""
+    with path.open() as f:
+        rows = list(csv.DictReader(f))
+    seeds = [k for k in (rows[0] if rows else {}) if k != "epoch"]
+    if not rows or "epoch" not in rows[0] or not seeds:
+        raise SystemExit(f"{path}: a reference needs an 'epoch' column and one success column per seed")
+    try:
+        epoch = np.array([float(r["epoch"]) for r in rows])
+        success = np.array([[float(r[k]) for k in seeds] for r in rows])
+    except ValueError as error:
+        raise SystemExit(f"{path}: not a number in the reference ({error})")
+    episodes = (epoch + 1) * episodes_per_epoch
+    return {"episodes": episodes, "env_steps": episodes * EPISODE_STEPS, "mean": success.mean(1),
+            "std": success.std(1), "seeds": len(seeds)}
+
+
+def first_reaching(reference: dict[str, np.ndarray], threshold: float) -> str:
+    reached = np.flatnonzero(reference["mean"] >= threshold)
+    return f"{int(reference['episodes'][reached[0]]):,} episodes" if len(reached) else "not reached"
+
+
 Y_LABELS = {
     "eval_success": "success rate (deterministic policy)",
     "train_success": "success rate (training episodes, with exploration)",
 }
 
 
-def plot(runs, x_key: str, y_key: str, out: Path, title: str) -> None:
+def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, reference_label: str = "") -> None:
     fig, ax = plt.subplots(figsize=(6, 4))
+    x_end = 0.0
     for name, seeds in sorted(runs.items()):
         n = min(len(s["epoch"]) for s in seeds)
         x = np.mean([s[x_key][:n] for s in seeds], axis=0)
+        x_end = max(x_end, x[-1])
         success = np.stack([s[y_key][:n] for s in seeds])
         mean, std = success.mean(0), success.std(0)
         ax.plot(x, mean, label=f"{name} ({len(seeds)} seeds)")
         ax.fill_between(x, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), alpha=0.2)
+    if reference is not None:
+        # Up to the first reference point past the runs' end, so the line reaches the edge.
+        n = int(np.searchsorted(reference[x_key], x_end)) + 1
+        x, mean, std = reference[x_key][:n], reference["mean"][:n], reference["std"][:n]
+        ax.plot(x, mean, "k--", label=f"{reference_label} ({reference['seeds']} seeds)")
+        ax.fill_between(x, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), color="k", alpha=0.1)
+        ax.set_xlim(right=x_end)
     ax.set_xlabel({"epoch": "epoch", "episodes": "episodes", "env_steps": "env steps"}[x_key])
     ax.set_ylabel(Y_LABELS[y_key])
     ax.set_ylim(-0.02, 1.02)
@@ -101,10 +139,26 @@ def main() -> None:
                         help="curve to draw; the printed table is always the deterministic evaluation")
     parser.add_argument("--threshold", type=float, default=0.8)
     parser.add_argument("--title", default="")
+    parser.add_argument("--reference", type=Path, help="another code's success per epoch, one column per seed")
+    parser.add_argument("--reference-episodes-per-epoch", type=int, default=1280,
+                        help="its epoch size (the paper code's: 20 cycles x 16 episodes x 4 workers)")
+    parser.add_argument("--reference-label", default="paper code")
     args = parser.parse_args()
+    reference = None
+    if args.reference is not None:
+        if args.x_key == "epoch":
+            parser.error("--reference needs --x episodes or --x env_steps: the two codes' epochs differ in size")
+        if args.y_key != "eval_success":
+            parser.error("--reference is another code's evaluation success: draw it with --y eval_success")
+        if not args.reference.is_file():
+            parser.error(f"--reference {args.reference}: no such file")
+        reference = load_reference(args.reference, args.reference_episodes_per_epoch)
     runs = load_runs(args.roots)
-    plot(runs, args.x_key, args.y_key, args.out, args.title)
+    plot(runs, args.x_key, args.y_key, args.out, args.title, reference, args.reference_label)
     print("\n".join(summarize(runs, args.threshold)))
+    if reference is not None:
+        print(f"\n{args.reference_label}: seed mean first >= {args.threshold:.0%} after "
+              f"{first_reaching(reference, args.threshold)}")
     print(f"\nfigure: {args.out}")
 
 

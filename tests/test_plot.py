@@ -41,3 +41,25 @@ def test_training_success_curves_and_an_empty_directory(tmp_path):
     empty.mkdir()
     failed = run_plot(str(empty), check=False)
     assert failed.returncode != 0 and "no metrics.csv under" in failed.stderr
+
+
+def test_a_reference_is_drawn_on_the_episode_axis_and_its_threshold_epoch_reported(tmp_path):
+    write_run(tmp_path / "runs" / "s0", "push", [0.1, 0.2, 0.3])
+    reference = tmp_path / "reference.csv"
+    # seed means 0.0, 0.45, 0.85: first >= 0.8 after its epoch 2, i.e. 3 x 1280 episodes
+    reference.write_text("epoch,seed_a,seed_b\n0,0.0,0.0\n1,0.4,0.5\n2,0.8,0.9\n3,1.0,1.0\n")
+    out = run_plot(str(tmp_path / "runs"), "--x", "episodes", "--reference", str(reference),
+                   "--out", str(tmp_path / "ref.png")).stdout
+    assert "paper code: seed mean first >= 80% after 3,840 episodes" in out
+    assert (tmp_path / "ref.png").is_file()
+
+
+def test_a_reference_on_the_epoch_axis_or_with_bad_columns_is_refused(tmp_path):
+    write_run(tmp_path / "runs" / "s0", "push", [0.1])
+    reference = tmp_path / "reference.csv"
+    reference.write_text("epoch,seed_a\n0,0.0\n")
+    failed = run_plot(str(tmp_path / "runs"), "--reference", str(reference), check=False)
+    assert failed.returncode != 0 and "needs --x episodes" in failed.stderr
+    reference.write_text("round,seed_a\n0,0.0\n")
+    failed = run_plot(str(tmp_path / "runs"), "--x", "episodes", "--reference", str(reference), check=False)
+    assert failed.returncode != 0 and "needs an 'epoch' column" in failed.stderr
