@@ -141,7 +141,7 @@ def test_commanded_displacements_show_up_in_the_measured_pose(rig, direction):
     td = env.reset()
     before = td["observation"][0, :3].numpy()
     # How fast the arm gets going depends on how fast franky-sim's 1 kHz loop runs on a loaded machine (8 to
-    # 40 mm in 25 steps): step until it has gone 1 cm, whose direction does not depend on that.
+    # 42 mm in 25 steps): step until it has gone 1 cm, whose direction does not depend on that.
     for _ in range(200):
         td = run_steps(env, td, [[*direction, 0.0]])[-1]
         moved = td["observation"][0, :3].numpy() - before
