@@ -124,7 +124,7 @@ def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, re
     ax.set_ylim(-0.02, 1.02)
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="upper left", fontsize=8)  # learning curves rise to the right: keep the top left free
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=120)
