@@ -77,8 +77,8 @@ def load_reference(path: Path, episodes_per_epoch: int) -> dict[str, np.ndarray]
     """Columns like a run's: the seed mean of the reference's success after each of its epochs."""
     with path.open() as f:
         rows = list(csv.DictReader(f))
-    seeds = [k for k in (rows[0] if rows else {}) if k != "epoch"]
-    if not rows or "epoch" not in rows[0] or not seeds:
+    seeds = [k for k in rows[0] if k != "epoch"] if rows else []
+    if not seeds or "epoch" not in rows[0]:
         raise SystemExit(f"{path}: a reference needs an 'epoch' column and one success column per seed")
     try:
         epoch = np.array([float(r["epoch"]) for r in rows])
@@ -101,6 +101,12 @@ Y_LABELS = {
 }
 
 
+def draw_mean_and_band(ax, x, mean, std, label: str, line: str = "-", color=None, alpha: float = 0.2) -> None:
+    """The seed mean, and a one-std band clipped to the [0, 1] a success rate lives in."""
+    drawn = ax.plot(x, mean, line, color=color, label=label)[0]
+    ax.fill_between(x, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), color=drawn.get_color(), alpha=alpha)
+
+
 def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, reference_label: str = "") -> None:
     fig, ax = plt.subplots(figsize=(6, 4))
     x_end = 0.0
@@ -109,15 +115,12 @@ def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, re
         x = np.mean([s[x_key][:n] for s in seeds], axis=0)
         x_end = max(x_end, x[-1])
         success = np.stack([s[y_key][:n] for s in seeds])
-        mean, std = success.mean(0), success.std(0)
-        ax.plot(x, mean, label=f"{name} ({len(seeds)} seeds)")
-        ax.fill_between(x, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), alpha=0.2)
+        draw_mean_and_band(ax, x, success.mean(0), success.std(0), f"{name} ({len(seeds)} seeds)")
     if reference is not None:
         # Up to the first reference point past the runs' end, so the line reaches the edge.
         n = int(np.searchsorted(reference[x_key], x_end)) + 1
-        x, mean, std = reference[x_key][:n], reference["mean"][:n], reference["std"][:n]
-        ax.plot(x, mean, "k--", label=f"{reference_label} ({reference['seeds']} seeds)")
-        ax.fill_between(x, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), color="k", alpha=0.1)
+        draw_mean_and_band(ax, reference[x_key][:n], reference["mean"][:n], reference["std"][:n],
+                           f"{reference_label} ({reference['seeds']} seeds)", line="--", color="k", alpha=0.1)
         ax.set_xlim(right=x_end)
     ax.set_xlabel({"epoch": "epoch", "episodes": "episodes", "env_steps": "env steps"}[x_key])
     ax.set_ylabel(Y_LABELS[y_key])
