@@ -1,8 +1,11 @@
-# python scripts/augment_demo.py task=pick_and_place n_episodes=2000
+# python scripts/augment_demo.py task=pick_and_place n_episodes=5000
 # Generates successful demo-like episodes from one demonstration (docs/DEMOS.md)
 # and writes them as a memory-mapped demo buffer plus a preview.
 
 task: pick_and_place
+# The training env's options (conf/env): a buffer is only valid for runs with the same gripper scale.
+gripper_action_scale: 0.3
+redraw_solved_starts: true
 demo:
   # A shipped recording (push_pickup, push_drag, pick_and_place, stack), a path to
   # a demonstration file (.jsonl, docs/DEMOS.md), or a path to a VR recording
@@ -11,7 +14,7 @@ demo:
   # is train.yaml's config group.)
   name: null
   style: null               # VR recordings of push: pickup or drag
-n_episodes: 2000            # successful episodes to keep
+n_episodes: 5000            # successful episodes to keep (the paper code's buffer: 5,000)
 max_attempts: null          # give up after this many attempts (null: never)
 num_worlds: 64              # episodes run in lockstep
 num_threads: null           # physics threads (null: one per core)
@@ -19,7 +22,8 @@ seed: 0
 noise:                      # OU noise, drawn per episode (the authors' ranges)
   sigma: [0.0, 0.3]
   theta: [0.1, 0.5]
-  dt: 0.01
+  process: authors          # authors: the paper code's discrete process; euler: dt-stepped OU (torchrl_demoaug/demos/noise.py)
+  dt: 0.01                  # euler only
 tracking:                   # eq. 4: action = gain * (target - [ee, width]) + noise (docs/DEMOS.md)
   position_gain: 10.0       # the authors'
   gripper_gain: 10.0        # the authors' 0.7 gives no grip in our gripper

@@ -90,20 +90,21 @@ def plot_paths(demo: Demonstration, episodes: TensorDict, n_paths: int, path: Pa
     plt.close(fig)
 
 
-def write_video(task: str, episodes: TensorDict, n_episodes: int, cfg: DictConfig, path: Path) -> None:
-    """Replay the first ``n_episodes`` stored episodes from their stored starts, goals and actions, and film them."""
-    sim = TaskSimulation(make_task(task), num_worlds=1, seed=0)
+def write_video(cfg: DictConfig, episodes: TensorDict, path: Path) -> None:
+    """Replay the first ``preview.video_episodes`` stored episodes from their stored starts, goals and actions, and film them."""
+    task, n_episodes, view = cfg.task, cfg.preview.video_episodes, cfg.preview
+    sim = TaskSimulation(make_task(task), num_worlds=1, seed=0, gripper_action_scale=cfg.gripper_action_scale)
     n_obj = len(sim.task.objects)
     try:
-        with imageio.get_writer(path, fps=cfg.fps, macro_block_size=8) as video:
+        with imageio.get_writer(path, fps=view.fps, macro_block_size=8) as video:
             for k in range(min(n_episodes, episodes.batch_size[0])):
                 starts = episodes["achieved_goal"][k, 0].double().numpy().reshape(n_obj, 3)
                 goals = episodes["desired_goal"][k, 0].double().numpy().reshape(n_obj, 3)
                 sim.reset_world(0, starts, goals)
-                video.append_data(sim.render(0, cfg.camera, cfg.width, cfg.height))
+                video.append_data(sim.render(0, view.camera, view.width, view.height))
                 for action in episodes["action"][k].numpy():
                     sim.step(action[None])
-                    video.append_data(sim.render(0, cfg.camera, cfg.width, cfg.height))
+                    video.append_data(sim.render(0, view.camera, view.width, view.height))
     finally:
         sim.close()
 
@@ -111,8 +112,9 @@ def write_video(task: str, episodes: TensorDict, n_episodes: int, cfg: DictConfi
 @hydra.main(config_path=CONF_DIR, config_name="augment_demo", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     demo = load_demo(cfg)
-    noise = NoiseRanges(tuple(cfg.noise.sigma), tuple(cfg.noise.theta), cfg.noise.dt)
-    sim = TaskSimulation(make_task(cfg.task), num_worlds=cfg.num_worlds, seed=cfg.seed, num_threads=cfg.num_threads)
+    noise = NoiseRanges.from_config(cfg.noise)
+    task = make_task(cfg.task, redraw_solved_starts=cfg.redraw_solved_starts)
+    sim = TaskSimulation(task, cfg.num_worlds, cfg.seed, cfg.num_threads, cfg.gripper_action_scale)
     track = cfg.tracking
     gains = np.array([track.position_gain] * 3 + [track.gripper_gain])
     augmenter = DemoAugmenter(sim, demo, noise, seed=cfg.seed, gains=gains, gripper_delay=track.gripper_delay)
@@ -145,7 +147,7 @@ def main(cfg: DictConfig) -> None:
         plot_paths(demo, episodes, cfg.preview.paths, out_dir / "preview_paths.png")
         print(f"preview: {out_dir / 'preview_paths.png'}")
     if cfg.preview.video_episodes > 0:
-        write_video(cfg.task, episodes, cfg.preview.video_episodes, cfg.preview, out_dir / "preview.mp4")
+        write_video(cfg, episodes, out_dir / "preview.mp4")
         print(f"video: {out_dir / 'preview.mp4'}")
 
 

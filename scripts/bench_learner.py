@@ -49,7 +49,7 @@ def random_batch(n: int, generator: torch.Generator):
         [n],
     )
     normalizer = ObservationGoalNormalizer(OBS, GOAL)
-    normalizer.update(td)
+    normalizer.update(td["observation"], td["desired_goal"])
     return normalizer(td)
 
 

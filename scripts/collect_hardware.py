@@ -133,6 +133,7 @@ def make_env(
         goals = GoalTag(task, cfg.goal.tag_id, layout.half_size, lift=cfg.goal.lift)
     config = HardwareEnvConfig(
         control_period=cfg.env.control_period,
+        gripper_action_scale=gripper_action_scale(cfg),
         max_episode_steps=max_steps,
         base_in_world=tuple(cfg.env.base_in_world),
         start_ee_position=None if cfg.env.start_ee_position is None else tuple(cfg.env.start_ee_position),
@@ -147,6 +148,20 @@ def make_env(
     return FrankaHardwareEnv(
         task, rig.driver, rig.camera, rig.calibration, goals, rig.operator, layout, config, recorder, interrupt
     )
+
+
+def gripper_action_scale(cfg: DictConfig) -> float:
+    """The run's own scale when the policy is a training run, so the arm acts as it did in training."""
+    trained = None
+    if cfg.policy.path is not None and Path(cfg.policy.path).is_dir():
+        trained = OmegaConf.load(Path(cfg.policy.path) / "train_config.yaml").env.get("gripper_action_scale", 1.0)
+    chosen = cfg.env.gripper_action_scale
+    if chosen is not None and trained is not None and chosen != trained:
+        raise ValueError(
+            f"env.gripper_action_scale={chosen} but the policy in {cfg.policy.path} was trained with {trained}: "
+            "leave it null to use the run's"
+        )
+    return float(chosen if chosen is not None else trained if trained is not None else 1.0)
 
 
 def make_policy(cfg: DictConfig):

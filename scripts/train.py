@@ -13,6 +13,7 @@ logs, a checkpoint.
 
 from __future__ import annotations
 
+import functools
 import logging
 import os
 import time
@@ -28,7 +29,8 @@ from torchrl_demoaug.learner.checkpoint import find_checkpoint, load_checkpoint,
 from torchrl_demoaug.learner.demo_sources import initial_demo_episodes
 from torchrl_demoaug.learner.evaluation import evaluate, record_video
 from torchrl_demoaug.learner.factories import (
-    make_buffer, make_collector, make_eval_env, make_generated_successes, make_loss, make_train_env, validate,
+    make_buffer, make_collector, make_eval_env, make_generated_successes, make_loss, make_simulation, make_train_env,
+    validate,
 )
 from torchrl_demoaug.learner.loss import update_loss
 from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger
@@ -86,7 +88,7 @@ def main(cfg: DictConfig) -> float:
         start_epoch, env_steps, wall_clock, run_id = state["epoch"] + 1, state["env_steps"], state["wall_clock"], state["run_id"]
         log.info("resuming %s at epoch %d", run_dir, start_epoch)
     else:
-        demos = initial_demo_episodes(cfg.demo, cfg.env.task, cfg.seed)
+        demos = initial_demo_episodes(cfg.demo, cfg.env, functools.partial(make_simulation, cfg), cfg.seed)
         if demos is not None:
             buffer.storage.add_demos(demos)
 
@@ -106,7 +108,7 @@ def main(cfg: DictConfig) -> float:
             collected = next(batches).reshape(-1, env.task.max_episode_steps)  # [episodes, T]
             episodes = episodes_for_storage(collected)
             buffer.extend(episodes)
-            agent.normalizer.update(episodes)
+            agent.normalizer.update(episodes["observation"], buffer.sampler.goals_as_sampled(episodes))
             if generated is not None and generated.add_episodes(collected):
                 made = generated.generate(cfg.demo.per_success, max_attempts=4 * cfg.demo.per_success)
                 if made is not None and made.shape[0]:

@@ -4,8 +4,10 @@ into joint position targets.
 
 The controller follows panda-gym's action semantics: the end-effector target
 is the current position plus ``action[:3] * 0.05`` m (target z >= 0), the
-gripper target width is the current width plus ``action[3] * 0.2`` m, and the
-hand points straight down with its fingers along the world y axis. One damped
+gripper target width is the current width plus ``action[3] * 0.2`` m times
+``gripper_action_scale`` (1 in panda-gym; the paper's code stepped its env
+with ``action * [1, 1, 1, 0.3]``, i.e. 0.06 m per unit), and the hand points
+straight down with its fingers along the world y axis. One damped
 least-squares step of differential inverse kinematics, with a null-space pull
 towards the neutral posture, maps that target to the seven joint servos.
 """
@@ -24,19 +26,24 @@ NEUTRAL_ARM_QPOS = np.array([0.0, 0.41, 0.0, -1.85, 0.0, 2.26, 0.79])
 EE_SITE = ROBOT_PREFIX + "ee"
 MAX_GRIPPER_WIDTH = 0.08
 ACTION_DIM = 4
+EE_STEP = 0.05  # metres of end-effector target per unit of action (panda-gym)
+GRIPPER_STEP = 0.2  # metres of width target per unit of action (panda-gym)
 
 
 class Panda:
     """Addresses of the Panda in a composed model and its vectorised controller."""
 
-    ee_step = 0.05  # metres of end-effector target per unit of action
-    gripper_step = 0.2  # metres of width target per unit of action
     ik_damping = 0.01
     nullspace_gain = 0.1
     # End effector pointing down, fingers opening along world y (panda-gym's pose).
     target_rotation = np.diag([1.0, -1.0, -1.0])
 
-    def __init__(self, model: mujoco.MjModel):
+    def __init__(self, model: mujoco.MjModel, gripper_action_scale: float = 1.0):
+        if not gripper_action_scale > 0:
+            raise ValueError(f"gripper_action_scale must be > 0 (1: panda-gym, 0.3: the paper's code), got {gripper_action_scale}")
+        self.gripper_action_scale = gripper_action_scale
+        self.ee_step = EE_STEP
+        self.gripper_step = GRIPPER_STEP * gripper_action_scale
         def joint(name: str):
             return model.joint(ROBOT_PREFIX + name)
 

@@ -2,9 +2,10 @@
 source: human
 name: ${env.task}      # a shipped recording (push_pickup, push_drag, pick_and_place, stack) or a demo file
 buffer: null           # or a buffer written by scripts/augment_demo.py (skips generation)
-n_episodes: 2000
+n_episodes: 5000       # the paper code's pick-and-place buffer held 5,000
 num_worlds: 64
 share: 0.25
-noise:
+noise:                 # drawn per episode; process: authors (the paper code's) or euler (torchrl_demoaug/demos/noise.py)
   sigma: [0.0, 0.3]
   theta: [0.1, 0.5]
+  process: authors

@@ -1,2 +1,7 @@
 # panda-gym PandaPickAndPlace; 50 steps per episode
 task: pick_and_place
+# The paper code's action semantics (its main.py steps every env with action * [1, 1, 1, 0.3]):
+# a unit gripper action moves the width target 0.06 m instead of panda-gym's 0.2 m.
+gripper_action_scale: 0.3
+# The paper code draws a new start while the block already lies on its goal (no free successes).
+redraw_solved_starts: true

@@ -1,2 +1,5 @@
 # panda-gym PandaReach (fingers free): the quickest check that learning works
 task: reach
+# Not a paper task: panda-gym's semantics (a unit gripper action moves the width target 0.2 m; no redraws).
+gripper_action_scale: 1.0
+redraw_solved_starts: false

@@ -6,3 +6,4 @@ demo: ${env.task}
 noise:
   sigma: [0.0, 0.3]
   theta: [0.1, 0.5]
+  process: authors

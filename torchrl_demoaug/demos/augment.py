@@ -242,7 +242,7 @@ class DemoAugmenter:
         """
         sim = self.sim
         for i in range(sim.num_worlds):
-            starts, goals = sim.task.sample(sim.rngs[i])
+            starts, goals = sim.task.draw_episode(sim.rngs[i])
             sim.reset_world(
                 i, starts.astype(np.float32).astype(np.float64), goals.astype(np.float32).astype(np.float64)
             )
@@ -280,6 +280,8 @@ class DemoAugmenter:
         """What a buffer made by this augmenter records about its origin."""
         return {
             "task": self.sim.task.name,
+            "gripper_action_scale": self.sim.robot.gripper_action_scale,
+            "redraw_solved_starts": self.sim.task.redraw_solved_starts,
             "demo_source": self.demo.source,
             "noise": self.noise.as_dict(),
             "tracking_gains": self.follower.gains.tolist(),

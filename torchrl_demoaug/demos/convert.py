@@ -2,7 +2,7 @@
 
 The waypoints are the episode's end-effector path, one per observation (T
 steps give T + 1 waypoints), and the gripper width the episode COMMANDED
-(width + action[3] * 0.2 m, as the controller computes its target): a hand
+(width + action[3] * the sim's gripper step, as the controller computes its target): a hand
 closed on a block measures the block's 4 cm, but a demonstration must say
 "closed", or tracking it would never squeeze. The scene is the blocks'
 positions at the first observation and their goals. Segment markers are
@@ -17,7 +17,7 @@ import numpy as np
 from tensordict import TensorDictBase
 
 from torchrl_demoaug.demos.format import Demonstration
-from torchrl_demoaug.robot import MAX_GRIPPER_WIDTH, Panda
+from torchrl_demoaug.robot import GRIPPER_STEP, MAX_GRIPPER_WIDTH
 from torchrl_demoaug.tasks import make_task
 
 LIFT_THRESHOLD = 0.005  # metres a block must rise above its start to count as lifted
@@ -51,12 +51,12 @@ def _episode_arrays(episode) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
     raise TypeError(f"expected a TensorDict episode or a mapping of arrays, got {type(episode).__name__}")
 
 
-def _commanded_width(measured: np.ndarray, action: np.ndarray | None) -> np.ndarray:
+def _commanded_width(measured: np.ndarray, action: np.ndarray | None, gripper_step: float) -> np.ndarray:
     """The width target of each frame (the last frame keeps the last command); the measured width without actions."""
     if action is None:
         return measured
     command = np.clip(action[:, 3].astype(np.float64), -1.0, 1.0)
-    target = np.clip(measured[:-1] + command * Panda.gripper_step, 0.0, MAX_GRIPPER_WIDTH)
+    target = np.clip(measured[:-1] + command * gripper_step, 0.0, MAX_GRIPPER_WIDTH)
     return np.append(target, target[-1])
 
 
@@ -80,7 +80,9 @@ def _release_frame(bottom_distance: np.ndarray, width: np.ndarray, threshold: fl
     return settled + int(opening[0]) if len(opening) else settled
 
 
-def episode_to_demonstration(episode, task: str, source: dict | None = None) -> Demonstration:
+def episode_to_demonstration(
+    episode, task: str, source: dict | None = None, gripper_step: float = GRIPPER_STEP
+) -> Demonstration:
     """Convert one episode into a Demonstration of ``task``.
 
     ``episode``: a TensorDict ``[T]`` in the collector layout ("observation",
@@ -89,7 +91,8 @@ def episode_to_demonstration(episode, task: str, source: dict | None = None) -> 
     "achieved_goal" ``[L, goal_dim]`` (every frame, the final one included),
     "desired_goal" ``[goal_dim]`` (or one row per frame) and, optionally,
     "action" ``[L - 1, 4]``. Without actions (a teleop log of poses only) the
-    measured width is used.
+    measured width is used. ``gripper_step``: metres of width target per unit
+    gripper action in the sim that ran the episode (``sim.robot.gripper_step``).
     """
     spec = make_task(task)
     observation, achieved, desired, action = _episode_arrays(episode)
@@ -98,7 +101,7 @@ def episode_to_demonstration(episode, task: str, source: dict | None = None) -> 
         raise ValueError(f"goals of a {task!r} episode must have {3 * n_obj} values, got {achieved.shape[1]}")
     blocks = achieved.reshape(len(achieved), n_obj, 3)
     goals = desired.reshape(n_obj, 3)
-    width = _commanded_width(observation[:, 6].astype(np.float64), action)
+    width = _commanded_width(observation[:, 6].astype(np.float64), action, gripper_step)
     segments = {}
     if task == "pick_and_place":
         segments["z_start"] = _lift_start(blocks[:, 0, 2], observation[:, 2])

@@ -43,7 +43,9 @@ class GeneratedSuccesses:
         final_success = episodes["next", "is_success"][:, -1].reshape(-1).numpy()
         for i in np.flatnonzero(final_success):
             self.sources.append(
-                episode_to_demonstration(episodes[int(i)], self.sim.task.name, {"kind": "agent_success"})
+                episode_to_demonstration(
+                    episodes[int(i)], self.sim.task.name, {"kind": "agent_success"}, self.sim.robot.gripper_step
+                )
             )
         return int(final_success.sum())
 

@@ -1,14 +1,18 @@
 """Ornstein-Uhlenbeck action noise for N worlds, with per-episode parameters.
 
-Each world's noise follows the Euler step of the OU process
+At every reset a new ``sigma`` and ``theta`` are drawn for that world's
+episode from uniform ranges (the paper's augmentation: sigma ~ U(0, 0.3),
+theta ~ U(0.1, 0.5)); then each step advances one of two processes:
 
-    x <- x + theta * (mu - x) * dt + sigma * sqrt(dt) * eps,   eps ~ N(0, I),
-
-starting from ``x = mu`` at every reset, where a new ``sigma`` and ``theta``
-are drawn for that world's episode from uniform ranges (the paper's
-augmentation: sigma ~ U(0, 0.3), theta ~ U(0.1, 0.5)). The process is
-mean-reverting: E[x_{t+1} | x_t] = mu + (1 - theta * dt) (x_t - mu).
-Why ``dt`` defaults to 0.01 is in docs/DEMOS.md ("Noise").
+- ``"euler"``: the Euler step of the OU process, started at ``x = mu``,
+  ``x <- x + theta * (mu - x) * dt + sigma * sqrt(dt) * eps``, ``eps ~ N(0, I)``;
+  mean-reverting with E[x_{t+1} | x_t] = mu + (1 - theta * dt) (x_t - mu).
+  Why ``dt`` defaults to 0.01 is in docs/DEMOS.md ("Noise").
+- ``"authors"``: the discrete "OU-like" process of the paper's code,
+  ``x <- mu + (1 - theta) * (x - mu + u)``, ``u ~ U(-sigma, sigma)``, run for
+  ``AUTHORS_WARMUP_STEPS`` steps at reset so that it is at its stationary
+  spread from the first step (std sigma (1 - theta) / sqrt(3 (1 - (1 - theta)^2)):
+  0.06 to 0.36 at sigma 0.3). ``dt`` plays no part.
 """
 
 from __future__ import annotations
@@ -24,6 +28,8 @@ Rngs = np.random.Generator | Sequence[np.random.Generator]
 # OrnsteinUhlenbeckActionNoise); see docs/DEMOS.md for the measured effect of
 # other readings of the authors' "OU-like" process.
 DEFAULT_OU_DT = 0.01
+PROCESSES = ("euler", "authors")
+AUTHORS_WARMUP_STEPS = 50
 
 
 @dataclass(frozen=True)
@@ -33,8 +39,13 @@ class NoiseRanges:
     sigma: tuple[float, float] = (0.0, 0.3)
     theta: tuple[float, float] = (0.1, 0.5)
     dt: float = DEFAULT_OU_DT
+    process: str = "euler"
 
     def __post_init__(self):
+        if self.process not in PROCESSES:
+            raise ValueError(f"noise process must be one of {', '.join(PROCESSES)}, got {self.process!r}")
+        if self.process == "authors" and self.theta[1] > 1.0:
+            raise ValueError(f"the authors' process needs theta <= 1, got the range {self.theta}")
         for name in ("sigma", "theta"):
             low, high = getattr(self, name)
             if not 0.0 <= low <= high:
@@ -45,7 +56,14 @@ class NoiseRanges:
             raise ValueError(f"theta * dt must be <= 1 for a stable Euler step, got {self.theta[1]} * {self.dt}")
 
     def as_dict(self) -> dict:
-        return {"sigma": list(self.sigma), "theta": list(self.theta), "dt": self.dt}
+        return {"sigma": list(self.sigma), "theta": list(self.theta), "dt": self.dt, "process": self.process}
+
+    @classmethod
+    def from_config(cls, cfg) -> NoiseRanges:
+        """From a config node with ``sigma``, ``theta`` and, optionally, ``dt`` and ``process``."""
+        return cls(
+            tuple(cfg["sigma"]), tuple(cfg["theta"]), cfg.get("dt", DEFAULT_OU_DT), cfg.get("process", "euler")
+        )
 
 
 AUTHORS_NOISE = NoiseRanges()  # sigma ~ U(0, 0.3), theta ~ U(0.1, 0.5), dt DEFAULT_OU_DT
@@ -93,13 +111,27 @@ class OUNoise:
                 self.sigma[i] = self.rng[i].uniform(s_low, s_high)
                 self.theta[i] = self.rng[i].uniform(t_low, t_high)
         self.state[worlds] = self.mu
+        if self.ranges.process == "authors":
+            for _ in range(AUTHORS_WARMUP_STEPS):
+                self._advance(worlds)
 
     def sample(self) -> np.ndarray:
         """Advance every world one step and return the new noise ``[N, dim]`` (a copy)."""
-        if isinstance(self.rng, np.random.Generator):
-            eps = self.rng.standard_normal((self.num_worlds, self.dim))
-        else:
-            eps = np.stack([r.standard_normal(self.dim) for r in self.rng])
-        dt = self.ranges.dt
-        self.state += self.theta[:, None] * (self.mu - self.state) * dt + self.sigma[:, None] * np.sqrt(dt) * eps
+        self._advance(np.arange(self.num_worlds))
         return self.state.copy()
+
+    def _advance(self, worlds: np.ndarray) -> None:
+        sigma, theta, x = self.sigma[worlds, None], self.theta[worlds, None], self.state[worlds]
+        if self.ranges.process == "authors":
+            u = self._draw(worlds, lambda r, size: r.uniform(-1.0, 1.0, size))
+            self.state[worlds] = self.mu + (1.0 - theta) * (x - self.mu + sigma * u)
+        else:
+            eps = self._draw(worlds, lambda r, size: r.standard_normal(size))
+            dt = self.ranges.dt
+            self.state[worlds] = x + theta * (self.mu - x) * dt + sigma * np.sqrt(dt) * eps
+
+    def _draw(self, worlds: np.ndarray, draw) -> np.ndarray:
+        """``[len(worlds), dim]`` draws, from the shared generator or from each world's own."""
+        if isinstance(self.rng, np.random.Generator):
+            return draw(self.rng, (len(worlds), self.dim))
+        return np.stack([draw(self.rng[i], self.dim) for i in worlds]).reshape(len(worlds), self.dim)

@@ -43,16 +43,24 @@ class TaskSimulation:
 
     Every world has its own random stream (spawned from the seed), its own
     start and goal, and its own step counter: episodes have the task's fixed
-    length and never end on success.
+    length and never end on success. ``gripper_action_scale`` scales what a
+    unit gripper action does (``robot.Panda``).
     """
 
-    def __init__(self, task: Task, num_worlds: int = 1, seed: int | None = None, num_threads: int | None = None):
+    def __init__(
+        self,
+        task: Task,
+        num_worlds: int = 1,
+        seed: int | None = None,
+        num_threads: int | None = None,
+        gripper_action_scale: float = 1.0,
+    ):
         self.task = task
         self.num_worlds = num_worlds
         model = build_model(task.objects, task.targets)
         self.model = model
         self.worlds = BatchedWorlds(model, num_worlds, EE_SITE, N_SUBSTEPS, num_threads)
-        self.robot = Panda(model)
+        self.robot = Panda(model, gripper_action_scale)
         self.obj_qpos_adr = np.array([model.joint(f"{o.name}/joint").qposadr[0] for o in task.objects])
         self.obj_dof_adr = np.array([model.joint(f"{o.name}/joint").dofadr[0] for o in task.objects])
         self.target_mocap_ids = np.array([model.body(f"{t.name}_target/marker").mocapid[0] for t in task.targets])
@@ -79,7 +87,7 @@ class TaskSimulation:
         """Start new episodes in the worlds selected by ``mask [N]`` (all if None)."""
         indices = range(self.num_worlds) if mask is None else np.flatnonzero(mask)
         for i in indices:
-            self.reset_world(i, *self.task.sample(self.rngs[i]))
+            self.reset_world(i, *self.task.draw_episode(self.rngs[i]))
         return self.observe()
 
     def reset_world(self, i: int, object_starts: np.ndarray, goals: np.ndarray) -> None:
@@ -115,7 +123,7 @@ class TaskSimulation:
         self.elapsed_steps += 1
         if unstable.any():
             for i in np.flatnonzero(unstable):
-                self.reset_world(i, *self.task.sample(self.rngs[i]))
+                self.reset_world(i, *self.task.draw_episode(self.rngs[i]))
         obs = self.observe()
         reward = self.task.compute_reward(obs.achieved_goal, obs.desired_goal)
         truncated = (self.elapsed_steps >= self.task.max_episode_steps) | unstable

@@ -7,7 +7,8 @@ tensordicts have batch size ``[N]``. Keys:
 - ``is_success`` [N, 1] (bool): every block within its threshold, at every step
 - ``unstable`` [N, 1] (bool): the world's physics blew up in this step; it was reset
   and the step is truncated (such transitions should not be learned from)
-- ``action`` [N, 4] in [-1, 1]: out-of-range values are clipped, non-finite ones raise
+- ``action`` [N, 4] in [-1, 1]: out-of-range values are clipped, non-finite ones raise;
+  a unit gripper action moves the width target 0.2 m x ``gripper_action_scale``
 - ``reward`` [N, 1]: 0 on success, -1 otherwise; ``done`` = ``truncated`` at the
   task's fixed episode length; ``terminated`` is always False
 - ``pixels`` [N, H, W, 3] (uint8) when ``from_pixels=True`` (every world is rendered)
@@ -36,9 +37,12 @@ class PandaEnv(EnvBase):
         camera: str = "front",
         pixels_shape: tuple[int, int] = (240, 320),
         num_threads: int | None = None,
+        gripper_action_scale: float = 1.0,
     ):
         task = make_task(task) if isinstance(task, str) else task
-        self.sim = TaskSimulation(task, num_worlds=num_worlds, seed=seed, num_threads=num_threads)
+        self.sim = TaskSimulation(
+            task, num_worlds=num_worlds, seed=seed, num_threads=num_threads, gripper_action_scale=gripper_action_scale
+        )
         super().__init__(batch_size=torch.Size([num_worlds]), device=device)
         self.task = task
         self.from_pixels = from_pixels

@@ -16,7 +16,7 @@ An episode:
   the sim's start pose and looks again. A block (or goal tag) not found makes
   the operator rearrange and confirm again.
 - step: the action means what it means in sim (EE target = EE + 0.05 m *
-  a[:3], gripper width target = width + 0.2 m * a[3]); the target is
+  a[:3], gripper width target = width + 0.2 m * gripper_action_scale * a[3]); the target is
   speed-limited and clipped to the workspace box (safety.py), sent, and one
   control period later the state and a camera frame are read.
 - the episode ends (``done`` and ``truncated``, the robot holding) at the
@@ -58,7 +58,7 @@ from torchrl_demoaug.perception.cube_tags import TagLayout
 from torchrl_demoaug.perception.detection import TagDetection, TagDetector
 from torchrl_demoaug.perception.transforms import make_transform, translation_only
 from torchrl_demoaug.perception.visibility import box_fully_visible
-from torchrl_demoaug.robot import MAX_GRIPPER_WIDTH, Panda
+from torchrl_demoaug.robot import EE_STEP, GRIPPER_STEP, MAX_GRIPPER_WIDTH
 from torchrl_demoaug.tasks import Task, make_task
 
 TIME_LIMIT = "time limit"
@@ -79,6 +79,7 @@ def sim_start_ee_position(task: Task) -> np.ndarray:
 @dataclass(frozen=True)
 class HardwareEnvConfig:
     control_period: float = 0.04  # seconds (25 Hz, as the sim)
+    gripper_action_scale: float = 1.0  # as the policy was trained with (its env.gripper_action_scale)
     max_episode_steps: int | None = None  # None: the task's
     base_in_world: tuple[float, float, float] = (-0.6, 0.0, 0.0)  # robot base origin in the sim world frame
     start_ee_position: tuple[float, float, float] | None = None  # world frame; None: the sim's start pose
@@ -377,9 +378,10 @@ class FrankaHardwareEnv(EnvBase):
                 # The action is relative to where the arm is now, not where it was when the frame was taken.
                 now = self.robot.read_state()
                 ee, width = self._ee_world(now), now.gripper_width
-                desired = ee + action[:3] * Panda.ee_step
+                desired = ee + action[:3] * EE_STEP
                 target, limited = self.safety.step_target(ee, desired, self.config.control_period)
-                gripper_target = float(np.clip(width + action[3] * Panda.gripper_step, 0.0, MAX_GRIPPER_WIDTH))
+                gripper_step = GRIPPER_STEP * self.config.gripper_action_scale
+                gripper_target = float(np.clip(width + action[3] * gripper_step, 0.0, MAX_GRIPPER_WIDTH))
                 self.robot.move_ee(self._to_base(target))
                 self.robot.move_gripper(gripper_target)
                 self.robot.advance(self.config.control_period)

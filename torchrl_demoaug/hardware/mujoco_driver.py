@@ -69,8 +69,8 @@ class MujocoDriver:
         for _ in range(steps):
             ee, width = self._ee_world(), self._width()
             action = np.empty((1, 4))
-            action[0, :3] = np.clip((self._target - ee) / Panda.ee_step, -1.0, 1.0)
-            action[0, 3] = np.clip((self._gripper_target - width) / Panda.gripper_step, -1.0, 1.0)
+            action[0, :3] = np.clip((self._target - ee) / self.sim.robot.ee_step, -1.0, 1.0)
+            action[0, 3] = np.clip((self._gripper_target - width) / self.sim.robot.gripper_step, -1.0, 1.0)
             if self.sim.step(action).unstable[0]:
                 raise RobotError("the simulation became unstable (and reset its world)")
         return steps * self.control_period

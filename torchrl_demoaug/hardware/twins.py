@@ -71,7 +71,7 @@ class _TwinPlacer:
         """``(block starts [n, 3], yaws [n], goals [n, 3])``."""
         goal_half = self.layout.goal_tag_size / BLACK_SQUARE_FRACTION / 2
         for _ in range(MAX_PLACEMENT_TRIES):
-            starts, goals = self.task.sample(self.rng)
+            starts, goals = self.task.draw_episode(self.rng)
             if blocks_on_table:
                 starts[:, 2] = self.layout.half_size
             yaws = self.rng.uniform(-yaw_range, yaw_range, size=len(starts))

@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 
 import numpy as np
 from tensordict import TensorDict, TensorDictBase
@@ -24,9 +25,9 @@ from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.nonhuman import oracle_demonstration
 from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, load_shipped
 from torchrl_demoaug.envs.core import TaskSimulation
-from torchrl_demoaug.tasks import make_task
 
 SOURCES = ("none", "human", "non_human", "no_augmentation", "generated_successes")
+MakeSimulation = Callable[[int, int], TaskSimulation]  # (num_worlds, seed) -> the training task's simulation
 log = logging.getLogger(__name__)
 
 
@@ -41,8 +42,8 @@ def load_demonstration(name_or_path: str, task: str) -> demo_format.Demonstratio
     return demo
 
 
-def _augment(demo, task: str, n_episodes: int, num_worlds: int, noise: NoiseRanges, seed: int) -> TensorDict:
-    sim = TaskSimulation(make_task(task), num_worlds=num_worlds, seed=seed)
+def _augment(demo, make_sim: MakeSimulation, n_episodes: int, num_worlds: int, noise: NoiseRanges, seed: int) -> TensorDict:
+    sim = make_sim(num_worlds, seed)
     augmenter = DemoAugmenter(sim, demo, noise, seed=seed)
     episodes = augmenter.collect(n_episodes)
     log.info("augmented %d demo episodes: %d of %d attempts succeeded", len(episodes), augmenter.successes, augmenter.attempts)
@@ -50,10 +51,10 @@ def _augment(demo, task: str, n_episodes: int, num_worlds: int, noise: NoiseRang
     return episodes
 
 
-def _replay_recording(demo, task: str) -> TensorDict:
+def _replay_recording(demo, make_sim: MakeSimulation) -> TensorDict:
     """The recorded path tracked once, noise-free, at the recorded start and goal
     (where eq. 1-3 is the identity): the "no augmentation" buffer of one episode."""
-    sim = TaskSimulation(make_task(task), num_worlds=1, seed=0)
+    sim = make_sim(1, 0)
     follower = DemoFollower(demo, 1, sim.task.max_episode_steps, NoiseRanges(sigma=(0.0, 0.0)), np.random.default_rng(0))
     sim.reset_world(0, demo.object_starts, demo.goals)
     follower.reset(None, demo.object_starts[None], demo.goals[None])
@@ -68,8 +69,14 @@ def _replay_recording(demo, task: str) -> TensorDict:
     return stack_episodes(observations, np.stack(actions), np.stack(rewards))
 
 
-def initial_demo_episodes(cfg, task: str, seed: int) -> TensorDictBase | None:
-    """The demo storage's content at the start of training, per ``cfg`` (the ``demo`` config group)."""
+def initial_demo_episodes(cfg, env_cfg, make_sim: MakeSimulation, seed: int) -> TensorDictBase | None:
+    """The demo storage's content at the start of training, per ``cfg`` (the ``demo`` config group).
+
+    ``make_sim(num_worlds, seed)`` builds the training task's simulation (``env_cfg``,
+    the ``env`` group), so demo episodes are made with the physics and action scale
+    the agent trains with.
+    """
+    task = env_cfg.task
     if cfg.source not in SOURCES:
         raise ValueError(f"unknown demo source {cfg.source!r}; known: {', '.join(SOURCES)}")
     if cfg.source in ("none", "generated_successes"):
@@ -78,10 +85,17 @@ def initial_demo_episodes(cfg, task: str, seed: int) -> TensorDictBase | None:
         episodes, meta = load_demo_buffer(cfg.buffer)
         if meta.get("task") != task:
             raise ValueError(f"demo buffer {cfg.buffer} holds {meta.get('task')!r} episodes, not {task!r}")
+        buffer_scale, run_scale = meta.get("gripper_action_scale", 1.0), env_cfg.gripper_action_scale
+        if buffer_scale != run_scale:
+            raise ValueError(
+                f"demo buffer {cfg.buffer} was made with gripper_action_scale {buffer_scale}, this run's env uses "
+                f"{run_scale:g}: its actions would mean something else here; make it again with "
+                f"scripts/augment_demo.py gripper_action_scale={run_scale:g}"
+            )
         return episodes
-    noise = NoiseRanges(sigma=tuple(cfg.noise.sigma), theta=tuple(cfg.noise.theta))
+    noise = NoiseRanges.from_config(cfg.noise)
     if cfg.source == "human":
-        return _augment(load_demonstration(cfg.name, task), task, cfg.n_episodes, cfg.num_worlds, noise, seed)
+        return _augment(load_demonstration(cfg.name, task), make_sim, cfg.n_episodes, cfg.num_worlds, noise, seed)
     if cfg.source == "non_human":
-        return _augment(oracle_demonstration(task), task, cfg.n_episodes, cfg.num_worlds, noise, seed)
-    return _replay_recording(load_demonstration(cfg.name, task), task)
+        return _augment(oracle_demonstration(task), make_sim, cfg.n_episodes, cfg.num_worlds, noise, seed)
+    return _replay_recording(load_demonstration(cfg.name, task), make_sim)

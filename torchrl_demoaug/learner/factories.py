@@ -18,7 +18,7 @@ from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration
 from torchrl_demoaug.learner.loss import DDPGHERLoss
 from torchrl_demoaug.learner.preplay import PrePlay
 from torchrl_demoaug.learner.replay import make_replay_buffer
-from torchrl_demoaug.tasks import TASKS, make_task
+from torchrl_demoaug.tasks import TASKS, Task, make_task
 
 ALGOS = ("ddpg", "td3", "sac")
 
@@ -53,9 +53,22 @@ def validate(cfg: DictConfig) -> None:
         raise ValueError("scale.num_worlds and scale.cycles_per_epoch must be >= 1")
 
 
+def make_task_of(cfg: DictConfig) -> Task:
+    return make_task(cfg.env.task, redraw_solved_starts=cfg.env.redraw_solved_starts)
+
+
+def make_simulation(cfg: DictConfig, num_worlds: int, seed: int) -> TaskSimulation:
+    """The task's simulation as conf/env sets it up: demo generation uses the training env's own physics and actions."""
+    return TaskSimulation(make_task_of(cfg), num_worlds, seed, gripper_action_scale=cfg.env.gripper_action_scale)
+
+
+def make_panda_env(cfg: DictConfig, num_worlds: int, seed: int) -> PandaEnv:
+    return PandaEnv(make_task_of(cfg), num_worlds=num_worlds, seed=seed, gripper_action_scale=cfg.env.gripper_action_scale)
+
+
 def make_train_env(cfg: DictConfig, num_worlds: int | None = None) -> EnvBase:
     num_worlds = num_worlds or cfg.scale.num_worlds
-    env = PandaEnv(cfg.env.task, num_worlds=num_worlds, seed=cfg.seed)
+    env = make_panda_env(cfg, num_worlds, cfg.seed)
     if not cfg.preplay.enabled:
         return env
     preplay = PrePlay(
@@ -63,7 +76,7 @@ def make_train_env(cfg: DictConfig, num_worlds: int | None = None) -> EnvBase:
         num_worlds=num_worlds,
         episode_steps=env.task.max_episode_steps,
         share=cfg.preplay.share,
-        noise=NoiseRanges(sigma=tuple(cfg.preplay.noise.sigma), theta=tuple(cfg.preplay.noise.theta)),
+        noise=NoiseRanges.from_config(cfg.preplay.noise),
         seed=cfg.seed,
     )
     transformed = TransformedEnv(env, preplay)
@@ -73,7 +86,7 @@ def make_train_env(cfg: DictConfig, num_worlds: int | None = None) -> EnvBase:
 
 def make_eval_env(cfg: DictConfig) -> PandaEnv:
     # A seed stream apart from training's, so evaluation episodes are not training episodes.
-    return PandaEnv(cfg.env.task, num_worlds=cfg.scale.eval_episodes, seed=cfg.seed + 10_000)
+    return make_panda_env(cfg, cfg.scale.eval_episodes, cfg.seed + 10_000)
 
 
 def make_loss(cfg: DictConfig, agent: Agent, env: EnvBase):
@@ -125,9 +138,8 @@ def make_generated_successes(cfg: DictConfig) -> GeneratedSuccesses | None:
     """The "generated successes" ablation's augmenter, with a sim of its own; None for other demo sources."""
     if cfg.demo.source != "generated_successes":
         return None
-    noise = NoiseRanges(sigma=tuple(cfg.demo.noise.sigma), theta=tuple(cfg.demo.noise.theta))
-    sim = TaskSimulation(make_task(cfg.env.task), num_worlds=cfg.demo.num_worlds, seed=cfg.seed)
-    return GeneratedSuccesses(sim, noise, seed=cfg.seed)
+    sim = make_simulation(cfg, cfg.demo.num_worlds, cfg.seed)
+    return GeneratedSuccesses(sim, NoiseRanges.from_config(cfg.demo.noise), seed=cfg.seed)
 
 
 def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:

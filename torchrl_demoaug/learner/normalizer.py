@@ -3,8 +3,11 @@
 The statistics live OUTSIDE the actor and critic, in one module that writes
 ``observation_norm`` and ``goal_norm`` (and their ``next`` counterparts)
 into a tensordict. The loss's target networks therefore always see the
-current statistics instead of a lagging copy, and the statistics are
-updated only from the agent's own data.
+current statistics instead of a lagging copy. The statistics are updated
+only from the agent's own episodes: observations as collected, goals as the
+learner samples them (after hindsight relabelling, as the HER reference
+implementation and the paper's code do), so that the 80% of agent rows that
+train on achieved goals are normalised by their own distribution.
 """
 
 from __future__ import annotations
@@ -56,10 +59,10 @@ class ObservationGoalNormalizer(TensorDictModuleBase):
         self.obs = RunningNormalizer(obs_dim, eps, clip)
         self.goal = RunningNormalizer(goal_dim, eps, clip)
 
-    def update(self, batch: TensorDictBase) -> None:
-        """Statistics from a batch of agent transitions (goals as the learner will see them)."""
-        self.obs.update(batch.get("observation"))
-        self.goal.update(batch.get("desired_goal"))
+    def update(self, observation: torch.Tensor, desired_goal: torch.Tensor) -> None:
+        """Statistics from agent transitions: their observations, and their goals as the learner samples them."""
+        self.obs.update(observation)
+        self.goal.update(desired_goal)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         tensordict.set("observation_norm", self.obs(tensordict.get("observation")))

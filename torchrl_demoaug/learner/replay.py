@@ -178,10 +178,7 @@ class DemoShareSampler(Sampler):
 
         agent_ep = torch.randint(n_agent_eps or 1, (n_agent,), generator=g)
         agent_t = torch.randint(horizon, (n_agent,), generator=g)
-        relabel = torch.rand(n_agent, generator=g) < self.her_ratio
-        # future goal: the goal achieved after a step in [t, T-1], i.e. at states t+1..T
-        future = agent_t + (torch.rand(n_agent, generator=g) * (horizon - agent_t)).long()
-        agent_goal_step = torch.where(relabel, future, torch.full_like(future, -1))
+        agent_goal_step = self._goal_steps(agent_t, horizon)
 
         demo_ep = torch.randint(n_demo_eps or 1, (n_demo,), generator=g)
         demo_t = torch.randint(horizon, (n_demo,), generator=g)
@@ -193,6 +190,28 @@ class DemoShareSampler(Sampler):
             torch.cat([agent_goal_step, torch.full((n_demo,), -1)]),
         )
         return index, {}
+
+    def _goal_steps(self, step: torch.Tensor, horizon: int) -> torch.Tensor:
+        """Per row, the step whose ("next", "achieved_goal") becomes its goal, or -1 to keep its own.
+
+        "future": with probability ``her_ratio`` a step drawn uniformly from
+        [t, T-1], i.e. the goal achieved at one of the states t+1..T.
+        """
+        g = self.generator
+        relabel = torch.rand(step.shape, generator=g) < self.her_ratio
+        future = step + (torch.rand(step.shape, generator=g) * (horizon - step)).long()
+        return torch.where(relabel, future, torch.full_like(future, -1))
+
+    def goals_as_sampled(self, episodes: TensorDictBase) -> torch.Tensor:
+        """The desired goals of every transition of ``episodes [E, T]`` after hindsight relabelling
+        as ``sample`` relabels agent rows: the goals the learner trains on, for the normaliser's
+        statistics (the HER reference implementation updates them from such relabelled samples)."""
+        n_episodes, horizon = episodes.shape
+        step = torch.arange(horizon).expand(n_episodes, horizon)
+        goal_step = self._goal_steps(step, horizon)
+        achieved = episodes.get(("next", "achieved_goal"))
+        hindsight = torch.gather(achieved, 1, goal_step.clamp(min=0).unsqueeze(-1).expand_as(achieved))
+        return torch.where((goal_step >= 0).unsqueeze(-1), hindsight, episodes.get("desired_goal"))
 
     def state_dict(self) -> dict:
         return {"demo_share": self.demo_share, "her_ratio": self.her_ratio, "rng": self.generator.get_state()}

@@ -9,9 +9,9 @@ from torchrl_demoaug.tasks.stack import Stack
 TASKS: dict[str, type[Task]] = {"reach": Reach, "push": Push, "pick_and_place": PickAndPlace, "stack": Stack}
 
 
-def make_task(name: str) -> Task:
+def make_task(name: str, redraw_solved_starts: bool = False) -> Task:
     try:
-        return TASKS[name]()
+        return TASKS[name](redraw_solved_starts=redraw_solved_starts)
     except KeyError:
         raise ValueError(f"unknown task {name!r}; known tasks: {', '.join(sorted(TASKS))}") from None
 

@@ -32,6 +32,9 @@ class Task:
     objects: tuple[ObjectSpec, ...]
     max_episode_steps: int
     distance_threshold: float
+    # Draw again when the blocks already lie on their goals (the paper's code does,
+    # so that no episode is a free success; panda-gym does not).
+    redraw_solved_starts: bool = False
 
     # The achieved goal is where the blocks are; Reach overrides it to be the end effector.
     achieved_is_end_effector = False
@@ -48,6 +51,16 @@ class Task:
     def sample(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Draw ``(object_starts [n_obj, 3], goals [n_targets, 3])`` for one episode."""
         raise NotImplementedError
+
+    def draw_episode(self, rng: np.random.Generator, max_draws: int = 1000) -> tuple[np.ndarray, np.ndarray]:
+        """``sample``, drawn again while the episode would already be solved if ``redraw_solved_starts``."""
+        for _ in range(max_draws):
+            starts, goals = self.sample(rng)
+            if not self.redraw_solved_starts or self.achieved_is_end_effector:
+                return starts, goals
+            if not self.is_success(starts.reshape(-1), goals.reshape(-1)):
+                return starts, goals
+        raise RuntimeError(f"{self.name}: {max_draws} draws in a row were already solved; is the goal range empty?")
 
     def object_distances(self, achieved_goal, desired_goal):
         """Distance of every block (or the end effector) to its own goal: ``[..., n_targets]``."""
