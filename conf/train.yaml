@@ -17,6 +17,10 @@ device: cpu          # cuda: networks and updates on the GPU; the MuJoCo worlds 
 torch_threads: 1      # intra-op threads; more fight the physics thread pool on small machines
 video_every: 10      # epochs between policy videos (0: none)
 resume: null         # a run directory: continue it from its last checkpoint
+stop:                # end before `epochs` (the results runs' rule); null: never
+  success: null      # evaluation success at or above this ...
+  consecutive: 3     # ... on this many evaluations in a row
+  max_env_steps: null  # or once this many env steps have been collected
 
 hydra:
   run:

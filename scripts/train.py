@@ -34,6 +34,7 @@ from torchrl_demoaug.learner.factories import (
 )
 from torchrl_demoaug.learner.loss import update_loss
 from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger
+from torchrl_demoaug.learner.provenance import RunProvenance
 from torchrl_demoaug.learner.replay import episodes_for_storage
 
 log = logging.getLogger("train")
@@ -58,6 +59,19 @@ def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool]:
     # Keys added to conf/ since the run was saved take their defaults; everything the run saved wins.
     defaults = OmegaConf.create(OmegaConf.to_container(cfg))
     return OmegaConf.merge(defaults, saved, OmegaConf.from_dotlist(overrides)), run_dir, True
+
+
+def stop_rule_met(stop: DictConfig, rows: list[dict]) -> str | None:
+    """Why the run should stop now (``stop`` in conf/train.yaml), or None to go on.
+
+    ``rows``: the metrics so far (numbers, or their text when read back on resume).
+    """
+    if stop.max_env_steps is not None and rows and float(rows[-1]["env_steps"]) >= stop.max_env_steps:
+        return f"env-step budget {stop.max_env_steps} reached"
+    recent = [float(row["eval_success"]) for row in rows[-stop.consecutive :]]
+    if stop.success is not None and len(recent) == stop.consecutive and min(recent) >= stop.success:
+        return f"eval success >= {stop.success} on {stop.consecutive} evaluations in a row"
+    return None
 
 
 @hydra.main(config_path="../conf", config_name="train", version_base="1.3")
@@ -92,6 +106,7 @@ def main(cfg: DictConfig) -> float:
         if demos is not None:
             buffer.storage.add_demos(demos)
 
+    provenance = RunProvenance(run_dir, cfg.device, resuming)
     wandb_logger = make_wandb_logger(cfg.logger, run_dir, run_id)
     metrics = MetricsCSV(run_dir / "metrics.csv", resume_after_epoch=start_epoch - 1 if checkpoint else None)
     collector = make_collector(cfg, env, agent.exploration_policy)
@@ -99,7 +114,8 @@ def main(cfg: DictConfig) -> float:
     cycles = cfg.scale.cycles_per_epoch
     progress = tqdm(total=cfg.epochs * cycles, initial=start_epoch * cycles, desc="train", unit="cycle")
 
-    for epoch in range(start_epoch, cfg.epochs):
+    stop_reason = stop_rule_met(cfg.stop, metrics.rows)
+    for epoch in range(start_epoch, cfg.epochs if stop_reason is None else start_epoch):
         epoch_start, collect_time, update_time = time.perf_counter(), 0.0, 0.0
         losses, train_success = [], []
         for cycle in range(cycles):
@@ -177,7 +193,13 @@ def main(cfg: DictConfig) -> float:
         }
         env.set_seed(state["env_seed"])
         save_checkpoint(run_dir, state, buffer)
+        provenance.epoch_done(epoch)
+        stop_reason = stop_rule_met(cfg.stop, metrics.rows)
+        if stop_reason is not None:
+            log.info("stopping after epoch %d: %s", epoch, stop_reason)
+            break
 
+    provenance.finish(stop_reason or f"trained all {cfg.epochs} epochs")
     progress.close()
     collector.shutdown()
     eval_env.close()

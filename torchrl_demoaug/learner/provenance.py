@@ -1,0 +1,90 @@
+"""Where a run's numbers come from: ``<run>/provenance.json``, kept beside its metrics.
+
+It records the code (git commit, and whether the tree had uncommitted
+changes), the command, the machine (cores, torch threads, device), each
+stretch of time the run trained (a resumed run adds one), and whether it is
+still running, finished all its epochs, or met its stop rule. A run killed
+mid-way keeps status "running": ``scripts/results.py record`` files such a
+run as "cut". Written atomically after every epoch.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+from datetime import datetime, timezone
+from pathlib import Path
+
+import torch
+
+FILE = "provenance.json"
+PACKAGE_DIR = Path(__file__).resolve().parents[1]
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def _git(*args: str) -> str | None:
+    try:
+        out = subprocess.run(["git", "-C", str(PACKAGE_DIR), *args], capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return out.stdout.strip() if out.returncode == 0 else None
+
+
+def code_version() -> dict:
+    """The commit of the code that runs, and whether its tree differs from it (None outside a git checkout)."""
+    commit = _git("rev-parse", "HEAD")
+    status = _git("status", "--porcelain", "--untracked-files=no")
+    return {"git_commit": commit, "git_dirty": None if status is None else bool(status)}
+
+
+class RunProvenance:
+    def __init__(self, run_dir: Path, device: str, resuming: bool):
+        self.path = Path(run_dir) / FILE
+        if resuming and self.path.is_file():
+            self.record = json.loads(self.path.read_text())
+        else:
+            self.record = {"segments": []}
+        self.record.update(status="running", stop_reason=None)
+        self.record["segments"].append(
+            {
+                **code_version(),
+                "command": " ".join(["python", *sys.argv]),
+                "machine": {
+                    "hostname": platform.node(),
+                    "cpu_cores": os.cpu_count(),
+                    "torch_threads": torch.get_num_threads(),
+                    "device": device,
+                    "torch": torch.__version__,
+                },
+                "started": _now(),
+                "ended": None,
+                "first_epoch": None,
+                "last_epoch": None,
+            }
+        )
+        self._write()
+
+    def epoch_done(self, epoch: int) -> None:
+        segment = self.record["segments"][-1]
+        if segment["first_epoch"] is None:
+            segment["first_epoch"] = epoch
+        segment["last_epoch"] = epoch
+        segment["ended"] = _now()
+        self._write()
+
+    def finish(self, reason: str) -> None:
+        """The run ended on its own: all epochs done, or its stop rule met (``reason`` says which)."""
+        self.record["segments"][-1]["ended"] = _now()
+        self.record.update(status="complete", stop_reason=reason)
+        self._write()
+
+    def _write(self) -> None:
+        staging = self.path.with_suffix(".json.writing")
+        staging.write_text(json.dumps(self.record, indent=2) + "\n")
+        staging.replace(self.path)
