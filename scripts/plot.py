@@ -3,9 +3,12 @@
     python scripts/plot.py runs/results/push --out docs/figures/push.png
 
 Every ``metrics.csv`` below the given directories is one seed of the
-experiment named in its run's ``train_config.yaml``. Also prints, per
+experiment named in its run's ``train_config.yaml`` (a training run
+directory, or its record under results/; records filed as "cut" by
+scripts/results.py are left out unless ``--include-cut``). Also prints, per
 experiment, the first epoch at which the mean evaluation success reaches
-the threshold, with the env steps and wall clock it took.
+the threshold, with the env steps and wall clock it took, and per seed when
+it first reached each of ``--per-seed`` thresholds.
 
 ``--reference CSV`` adds another code's curve (an ``epoch`` column and one
 column of success per seed, as in docs/reference/), on the episode or
@@ -16,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 from collections import defaultdict
 from pathlib import Path
 
@@ -33,11 +37,19 @@ def experiment_name(cfg) -> str:
     return str(OmegaConf.select(cfg, "name", default=default))
 
 
-def load_runs(roots: list[Path]) -> dict[str, list[dict[str, np.ndarray]]]:
+def is_cut(run_dir: Path) -> bool:
+    provenance = run_dir / "provenance.json"
+    return provenance.is_file() and json.loads(provenance.read_text()).get("status") == "cut"
+
+
+def load_runs(roots: list[Path], include_cut: bool = False) -> dict[str, list[dict[str, np.ndarray]]]:
     """``{experiment name: [one dict of columns per seed]}``."""
     runs = defaultdict(list)
     for root in roots:
         for path in sorted(root.rglob("metrics.csv")):
+            if not include_cut and is_cut(path.parent):
+                print(f"left out (cut): {path.parent}")
+                continue
             cfg = OmegaConf.load(path.parent / "train_config.yaml")
             with path.open() as f:
                 rows = list(csv.DictReader(f))
@@ -67,6 +79,24 @@ def summarize(runs, threshold: float) -> list[str]:
         else:
             first = "not reached | - | -"
         lines.append(f"| {name} | {len(seeds)} | {n} | {mean[-1]:.2f} ± {success[:, -1].std():.2f} | {first} |")
+    return lines
+
+
+def per_seed_thresholds(runs, thresholds: list[float]) -> list[str]:
+    """Per experiment and threshold: episodes, env steps and wall clock at each seed's first evaluation
+    at or above it (mean ± std over the seeds that got there, and how many did)."""
+    lines = ["| experiment | threshold | seeds reached | episodes | env steps | wall clock (s) |", "|---|---|---|---|---|---|"]
+    for name, seeds in sorted(runs.items()):
+        for threshold in thresholds:
+            firsts = [np.flatnonzero(s["eval_success"] >= threshold) for s in seeds]
+            hits = [(s, f[0]) for s, f in zip(seeds, firsts) if len(f)]
+            cells = ["-", "-", "-"]
+            if hits:
+                cells = [
+                    f"{np.mean(v):,.0f} ± {np.std(v):,.0f}"
+                    for v in ([s[key][k] for s, k in hits] for key in ("episodes", "env_steps", "wall_clock_s"))
+                ]
+            lines.append(f"| {name} | {threshold:.2f} | {len(hits)} of {len(seeds)} | {' | '.join(cells)} |")
     return lines
 
 
@@ -146,6 +176,9 @@ def main() -> None:
     parser.add_argument("--reference-episodes-per-epoch", type=int, default=1280,
                         help="its epoch size (the paper code's: 20 cycles x 16 episodes x 4 workers)")
     parser.add_argument("--reference-label", default="paper code")
+    parser.add_argument("--per-seed", type=float, nargs="*", default=[0.5, 0.8], metavar="T",
+                        help="thresholds for the per-seed table")
+    parser.add_argument("--include-cut", action="store_true", help="also draw records filed as cut")
     args = parser.parse_args()
     reference = None
     if args.reference is not None:
@@ -156,9 +189,12 @@ def main() -> None:
         if not args.reference.is_file():
             parser.error(f"--reference {args.reference}: no such file")
         reference = load_reference(args.reference, args.reference_episodes_per_epoch)
-    runs = load_runs(args.roots)
+    runs = load_runs(args.roots, args.include_cut)
     plot(runs, args.x_key, args.y_key, args.out, args.title, reference, args.reference_label)
     print("\n".join(summarize(runs, args.threshold)))
+    if args.per_seed:
+        print()
+        print("\n".join(per_seed_thresholds(runs, args.per_seed)))
     if reference is not None:
         print(f"\n{args.reference_label}: seed mean first >= {args.threshold:.0%} after "
               f"{first_reaching(reference, args.threshold)}")

@@ -1,0 +1,76 @@
+"""File a training run's record under results/, the part of a run that is kept in git.
+
+    python scripts/results.py ~/runs/pick_and_place/pick_and_place_human/seed0 [more run dirs] [--into results]
+
+A record is ``results/<task>/<experiment>/seed<k>/`` with the run's
+``metrics.csv``, its resolved ``train_config.yaml`` and its
+``provenance.json`` (code, command, machine, time), never its checkpoint,
+buffer or videos. A run that has not ended on its own (still running, or
+killed with the session) is filed with status "cut"; ``scripts/plot.py``
+leaves cut records out of figures and tables unless asked.
+
+Filing the same run again (a longer stretch of it) replaces its record; a
+record of a different run at the same place is refused unless ``--replace``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+RECORD_FILES = ("metrics.csv", "train_config.yaml")
+
+
+def record_dir(run_dir: Path, into: Path) -> Path:
+    cfg = OmegaConf.load(run_dir / "train_config.yaml")
+    return into / cfg.env.task / str(cfg.name) / f"seed{cfg.seed}"
+
+
+def run_identity(provenance: dict) -> str:
+    """A run is known by when its first stretch started."""
+    return provenance["segments"][0]["started"]
+
+
+def file_record(run_dir: Path, into: Path, replace: bool = False) -> tuple[Path, str]:
+    """Copy ``run_dir``'s record under ``into``; returns where it went and its status."""
+    missing = [name for name in (*RECORD_FILES, "provenance.json") if not (run_dir / name).is_file()]
+    if missing:
+        raise SystemExit(f"{run_dir}: not a training run directory with provenance (missing {', '.join(missing)})")
+    provenance = json.loads((run_dir / "provenance.json").read_text())
+    if provenance["status"] != "complete":
+        provenance["status"] = "cut"
+    target = record_dir(run_dir, into)
+    existing = target / "provenance.json"
+    if existing.is_file() and not replace:
+        if run_identity(json.loads(existing.read_text())) != run_identity(provenance):
+            raise SystemExit(f"{target} holds the record of another run; pass --replace to overwrite it")
+    staging = target.with_name(target.name + ".writing")
+    if staging.exists():
+        shutil.rmtree(staging)
+    staging.mkdir(parents=True)
+    for name in RECORD_FILES:
+        shutil.copy2(run_dir / name, staging / name)
+    (staging / "provenance.json").write_text(json.dumps(provenance, indent=2) + "\n")
+    if target.exists():
+        shutil.rmtree(target)
+    staging.rename(target)
+    return target, provenance["status"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("runs", nargs="+", type=Path, help="training run directories")
+    parser.add_argument("--into", type=Path, default=Path("results"))
+    parser.add_argument("--replace", action="store_true", help="overwrite a record of a different run")
+    args = parser.parse_args()
+    for run in args.runs:
+        target, status = file_record(run, args.into, args.replace)
+        print(f"{run} -> {target} ({status})")
+
+
+if __name__ == "__main__":
+    main()
