@@ -35,7 +35,7 @@ from torchrl_demoaug.learner.factories import (
 from torchrl_demoaug.learner.loss import update_loss
 from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger
 from torchrl_demoaug.learner.provenance import RunProvenance
-from torchrl_demoaug.learner.replay import episodes_for_storage
+from torchrl_demoaug.learner.replay import whole_episodes
 
 log = logging.getLogger("train")
 OmegaConf.register_new_resolver("resume_or", lambda resume, default: resume if resume else default, replace=True)
@@ -97,7 +97,6 @@ def main(cfg: DictConfig) -> float:
         loss.load_state_dict(state["loss"])
         agent.normalizer.load_state_dict(state["normalizer"])
         optimizer.load_state_dict(state["optimizer"])
-        env.set_seed(state["env_seed"])
         set_rng_state(state["rng"])
         start_epoch, env_steps, wall_clock, run_id = state["epoch"] + 1, state["env_steps"], state["wall_clock"], state["run_id"]
         log.info("resuming %s at epoch %d", run_dir, start_epoch)
@@ -110,6 +109,8 @@ def main(cfg: DictConfig) -> float:
     wandb_logger = make_wandb_logger(cfg.logger, run_dir, run_id)
     metrics = MetricsCSV(run_dir / "metrics.csv", resume_after_epoch=start_epoch - 1 if checkpoint else None)
     collector = make_collector(cfg, env, agent.exploration_policy)
+    if checkpoint is not None:
+        collector.set_seed(state["env_seed"])  # every worker's env and pre-play continue on fresh streams
     batches = iter(collector)
     cycles = cfg.scale.cycles_per_epoch
     progress = tqdm(total=cfg.epochs * cycles, initial=start_epoch * cycles, desc="train", unit="cycle")
@@ -122,15 +123,15 @@ def main(cfg: DictConfig) -> float:
             # collect: one episode in every world
             t0 = time.perf_counter()
             collected = next(batches).reshape(-1, env.task.max_episode_steps)  # [episodes, T]
-            episodes = episodes_for_storage(collected)
+            episodes = whole_episodes(collected)
             buffer.extend(episodes)
             agent.normalizer.update(episodes["observation"], buffer.sampler.goals_as_sampled(episodes))
-            if generated is not None and generated.add_episodes(collected):
+            if generated is not None and generated.add_episodes(episodes):
                 made = generated.generate(cfg.demo.per_success, max_attempts=4 * cfg.demo.per_success)
                 if made is not None and made.shape[0]:
                     buffer.storage.add_demos(made)
-            train_success.append(collected["next", "is_success"][:, -1].float().mean().item())
-            env_steps += episodes.numel()
+            train_success.append(episodes["next", "is_success"][:, -1].float().mean().item())
+            env_steps += collected.numel()
             t1 = time.perf_counter()
             # learn: a share of every batch from the demo storage, hindsight goals on agent rows
             first_update = (epoch * cycles + cycle) * cfg.scale.updates_per_cycle
@@ -191,7 +192,7 @@ def main(cfg: DictConfig) -> float:
             "run_id": wandb_logger.experiment.id if wandb_logger is not None else None,
             "config": OmegaConf.to_container(cfg),
         }
-        env.set_seed(state["env_seed"])
+        collector.set_seed(state["env_seed"])
         save_checkpoint(run_dir, state, buffer)
         provenance.epoch_done(epoch)
         stop_reason = stop_rule_met(cfg.stop, metrics.rows)

@@ -2,7 +2,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 
-from torchrl_demoaug.learner.replay import episodes_for_storage, make_replay_buffer
+from torchrl_demoaug.learner.replay import make_replay_buffer, whole_episodes
 from torchrl_demoaug.tasks import make_task
 
 T, GOAL = 10, 3
@@ -17,6 +17,8 @@ def _episodes(n, offset, seed=0):
     next_achieved = achieved + torch.tensor([0.0, 0.01, 0.0])
     desired = torch.rand(n, 1, GOAL, generator=g).expand(n, T, GOAL).clone()
     task = make_task("push")
+    last = torch.zeros(n, T, 1, dtype=torch.bool)
+    last[:, -1] = True  # fixed-length episodes, truncated at their last step
     return TensorDict(
         {
             "observation": torch.randn(n, T, 19, generator=g),
@@ -28,9 +30,9 @@ def _episodes(n, offset, seed=0):
                 "achieved_goal": next_achieved,
                 "desired_goal": desired,
                 "reward": task.compute_reward(next_achieved, desired).unsqueeze(-1),
-                "done": torch.zeros(n, T, 1, dtype=torch.bool),
+                "done": last.clone(),
                 "terminated": torch.zeros(n, T, 1, dtype=torch.bool),
-                "truncated": torch.zeros(n, T, 1, dtype=torch.bool),
+                "truncated": last.clone(),
                 "unstable": torch.zeros(n, T, 1, dtype=torch.bool),
             },
         },
@@ -48,8 +50,8 @@ def _buffer(demo_share=0.25, her=True, batch_size=256, seed=0):
         her=her,
         seed=seed,
     )
-    rb.extend(episodes_for_storage(_episodes(8, offset=0)))
-    rb.storage.add_demos(episodes_for_storage(_episodes(5, offset=100, seed=1)))
+    rb.extend(whole_episodes(_episodes(8, offset=0)))
+    rb.storage.add_demos(whole_episodes(_episodes(5, offset=100, seed=1)))
     return rb
 
 
@@ -100,15 +102,37 @@ def test_no_her_keeps_every_goal():
 def test_unstable_episodes_are_not_stored():
     episodes = _episodes(4, offset=0)
     episodes["next", "unstable"][2, 5] = True
-    kept = episodes_for_storage(episodes)
+    kept = whole_episodes(episodes)
     assert kept.shape == (3, T)
     assert 2.0 not in kept["achieved_goal"][:, 0, 0].tolist()
+
+
+def test_a_row_that_is_not_one_whole_episode_is_refused():
+    # A world reset mid-row (its episode ended at step 3): its rows no longer line up with episodes.
+    episodes = _episodes(4, offset=0)
+    episodes["next", "done"][1, 3] = True
+    with pytest.raises(RuntimeError, match=r"row 1 ends at steps \[3, 9\]"):
+        whole_episodes(episodes)
+
+
+def test_normaliser_goals_are_relabelled_like_sampled_rows():
+    rb = _buffer(her=True)
+    episodes = _episodes(200, offset=0)
+    goals = rb.sampler.goals_as_sampled(episodes)
+    own = (goals == episodes["desired_goal"]).all(-1)
+    assert 0.75 < 1 - own.float().mean().item() < 0.85  # her_k 4: 80% get a hindsight goal
+    # A hindsight goal is achieved at a state after the step: the same episode, a later (or the next) step.
+    relabelled = goals[~own]
+    step = torch.arange(T).expand(200, T)[~own].float() / 100
+    assert torch.equal(relabelled[:, 0], episodes["achieved_goal"][..., 0][~own])
+    assert (relabelled[:, 1] >= step + 0.01 - 1e-6).all()
+    assert not _buffer(her=False).sampler.goals_as_sampled(episodes).ne(episodes["desired_goal"]).any()
 
 
 def test_demo_of_another_length_is_refused():
     rb = _buffer()
     with pytest.raises(ValueError, match="another task"):
-        rb.storage.add_demos(episodes_for_storage(_episodes(2, offset=0))[:, :5])
+        rb.storage.add_demos(whole_episodes(_episodes(2, offset=0))[:, :5])
 
 
 def test_share_outside_unit_interval_is_refused():

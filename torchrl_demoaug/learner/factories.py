@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import functools
 
+import numpy as np
 import torch
 from omegaconf import DictConfig
 from torchrl.collectors import Collector
-from torchrl.envs import EnvBase, TransformedEnv
+from torchrl.envs import EnvBase
 from torchrl.objectives import SACLoss, SoftUpdate, TD3Loss, ValueEstimators
 
 from torchrl_demoaug.demos.generated import GeneratedSuccesses
@@ -16,7 +17,7 @@ from torchrl_demoaug.envs import PandaEnv, TaskSimulation
 from torchrl_demoaug.learner.agent import Agent
 from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration
 from torchrl_demoaug.learner.loss import DDPGHERLoss
-from torchrl_demoaug.learner.preplay import PrePlay
+from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv
 from torchrl_demoaug.learner.replay import make_replay_buffer
 from torchrl_demoaug.tasks import TASKS, Task, make_task
 
@@ -66,9 +67,12 @@ def make_panda_env(cfg: DictConfig, num_worlds: int, seed: int) -> PandaEnv:
     return PandaEnv(make_task_of(cfg), num_worlds=num_worlds, seed=seed, gripper_action_scale=cfg.env.gripper_action_scale)
 
 
-def make_train_env(cfg: DictConfig, num_worlds: int | None = None) -> EnvBase:
+def make_train_env(cfg: DictConfig, num_worlds: int | None = None, worker: int = 0) -> EnvBase:
+    """The training env of collection worker ``worker``: its worlds' and pre-play's random
+    streams are its own, spawned from the run seed (``set_seed`` re-seeds both)."""
     num_worlds = num_worlds or cfg.scale.num_worlds
-    env = make_panda_env(cfg, num_worlds, cfg.seed)
+    seed = worker_seed(cfg.seed, worker)
+    env = make_panda_env(cfg, num_worlds, seed)
     if not cfg.preplay.enabled:
         return env
     preplay = PrePlay(
@@ -77,11 +81,14 @@ def make_train_env(cfg: DictConfig, num_worlds: int | None = None) -> EnvBase:
         episode_steps=env.task.max_episode_steps,
         share=cfg.preplay.share,
         noise=NoiseRanges.from_config(cfg.preplay.noise),
-        seed=cfg.seed,
+        seed=seed,
     )
-    transformed = TransformedEnv(env, preplay)
-    transformed.task = env.task
-    return transformed
+    return PrePlayEnv(env, preplay)
+
+
+def worker_seed(run_seed: int, worker: int) -> int:
+    """Worker 0 keeps the run seed; each other worker gets a seed of its own, derived from it."""
+    return run_seed if worker == 0 else int(np.random.SeedSequence([run_seed, worker]).generate_state(1)[0])
 
 
 def make_eval_env(cfg: DictConfig) -> PandaEnv:
@@ -152,7 +159,9 @@ def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:
     frames = cfg.scale.num_worlds * env.task.max_episode_steps
     # A finite budget (the whole run's), as the Ray collector stops at once on an endless one.
     total = cfg.epochs * cfg.scale.cycles_per_epoch * frames
-    devices = {"policy_device": cfg.device, "env_device": "cpu", "storing_device": "cpu"}
+    # Every batch starts from a reset of every world: a world whose physics had to be
+    # reset mid-episode would otherwise stay out of step with the batch's rows.
+    devices = {"policy_device": cfg.device, "env_device": "cpu", "storing_device": "cpu", "reset_at_each_iter": True}
     backend, workers = cfg.collector.backend, cfg.collector.workers
     if backend == "direct":
         return Collector(env, policy, frames_per_batch=frames, total_frames=total, **devices)
@@ -161,8 +170,8 @@ def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:
             f"collector.backend={backend!r} with {workers} workers: use direct, process or ray, "
             f"with scale.num_worlds ({cfg.scale.num_worlds}) a multiple of collector.workers"
         )
-    make_env = functools.partial(make_train_env, cfg, cfg.scale.num_worlds // workers)
-    collector = Collector(make_env, policy, frames_per_batch=frames, total_frames=total, backend=backend,
+    make_envs = [functools.partial(make_train_env, cfg, cfg.scale.num_worlds // workers, k) for k in range(workers)]
+    collector = Collector(make_envs, policy, frames_per_batch=frames, total_frames=total, backend=backend,
                           num_collectors=workers, sync=True, **devices)
     collector.set_seed(cfg.seed)
     return collector

@@ -19,11 +19,13 @@ import numpy as np
 import torch
 from tensordict import TensorDictBase
 from torchrl.data import Categorical, Composite
-from torchrl.envs import Transform
+from torchrl.envs import EnvBase, Transform, TransformedEnv
 
 from torchrl_demoaug.demos.augment import DemoFollower
 from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import NoiseRanges
+
+PREPLAY_STREAM = 0x9E37  # spawn key that sets pre-play's stream apart from the worlds'
 
 
 class PrePlay(Transform):
@@ -41,12 +43,22 @@ class PrePlay(Transform):
             raise ValueError(f"pre-play share must be in [0, 1], got {share}")
         self.share = share
         self.episode_steps = episode_steps
-        self.rng = np.random.default_rng(seed)
+        self.rng = self._stream(seed)
         self.follower = DemoFollower(demo, num_worlds, episode_steps, noise or NoiseRanges(), self.rng)
         self.n_objects = demo.object_starts.shape[0]
         self.preplay_steps = np.zeros(num_worlds, dtype=np.int64)  # n of each world's episode (0: none)
         self.elapsed = np.zeros(num_worlds, dtype=np.int64)
         self._driven = np.zeros(num_worlds, dtype=bool)
+
+    @staticmethod
+    def _stream(seed: int | None) -> np.random.Generator:
+        # Apart from the env's own streams, which are spawned from the same seed.
+        return np.random.default_rng(None if seed is None else np.random.SeedSequence([seed, PREPLAY_STREAM]))
+
+    def seed(self, seed: int | None) -> None:
+        """Draw from a new stream (which episodes are pre-played, for how long, their noise)."""
+        self.rng = self._stream(seed)
+        self.follower.noise.reset(rng=self.rng)
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
         n = len(self.elapsed)
@@ -86,3 +98,19 @@ class PrePlay(Transform):
             2, shape=(*observation_spec.shape, 1), dtype=torch.bool, device=observation_spec.device
         )
         return observation_spec
+
+
+class PrePlayEnv(TransformedEnv):
+    """An env with pre-play whose ``set_seed`` re-seeds pre-play's draws too (a TransformedEnv
+    seeds only its base env), so every collection worker, and every epoch, has its own."""
+
+    def __init__(self, env: EnvBase, preplay: PrePlay):
+        super().__init__(env, preplay)
+
+    @property
+    def task(self):
+        return self.base_env.task
+
+    def set_seed(self, seed: int | None = None, static_seed: bool = False) -> int | None:
+        self.transform.seed(seed)
+        return super().set_seed(seed, static_seed=static_seed)

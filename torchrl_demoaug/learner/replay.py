@@ -43,13 +43,31 @@ TRANSITION_KEYS = (
 )
 
 
-def episodes_for_storage(batch: TensorDictBase) -> TensorDictBase:
-    """Keep the learning keys of a collected ``[n_episodes, T]`` batch, dropping
-    any episode in which a world went unstable (its physics was reset mid-way)."""
+def whole_episodes(batch: TensorDictBase) -> TensorDictBase:
+    """The rows of a collected ``[n_episodes, T]`` batch that hold one whole episode each.
+
+    Rows in which a world went unstable (its physics was reset mid-way) are
+    dropped. Every other row must run from a reset to its truncation at the
+    last step and end nowhere else: the collector resets every world at the
+    start of each batch, so a row that does not is a bug upstream, and it
+    raises here rather than reach the buffer (hindsight goals would cross
+    episodes).
+    """
     if ("next", "unstable") in batch.keys(True):
         stable = ~batch["next", "unstable"].reshape(batch.shape[0], -1).any(-1)
         batch = batch[stable]
-    return batch.select(*TRANSITION_KEYS)
+    done = batch["next", "done"].reshape(batch.shape)
+    whole = torch.zeros_like(done)
+    whole[:, -1] = True
+    misaligned = (done != whole).any(-1)
+    if misaligned.any():
+        row = int(misaligned.nonzero()[0, 0])
+        raise RuntimeError(
+            f"{int(misaligned.sum())} collected row(s) are not one whole episode (row {row} ends at steps "
+            f"{done[row].nonzero().flatten().tolist()}, not only at {done.shape[-1] - 1}): "
+            "each batch must start from a reset of every world"
+        )
+    return batch
 
 
 class AgentAndDemoStorage(Storage):
@@ -76,7 +94,7 @@ class AgentAndDemoStorage(Storage):
     # -- writing -------------------------------------------------------------------
     def set(self, cursor, data, *, set_cursor: bool = True):
         self._check_horizon(data, "agent")
-        return self.agent.set(cursor, data, set_cursor=set_cursor)
+        return self.agent.set(cursor, data.select(*TRANSITION_KEYS), set_cursor=set_cursor)
 
     def add_demos(self, episodes: TensorDictBase) -> None:
         """Append demo episodes ``[E, T]`` (round-robin once the demo storage is full)."""
