@@ -35,6 +35,7 @@ from torchrl_demoaug.demos.format import Demonstration, load
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.oculus import DEFAULT_DEMO_FOR_TASK, SHIPPED_DEMOS, import_oculus, load_shipped
 from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.envs.layout import ee_position
 from torchrl_demoaug.tasks import make_task
 
 CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
@@ -69,9 +70,10 @@ def plot_paths(demo: Demonstration, episodes: TensorDict, n_paths: int, path: Pa
     generated = fig.add_subplot(1, 2, 2, projection="3d")
     n_obj = len(demo.object_starts)
     for k in range(min(n_paths, episodes.batch_size[0])):
-        ee = np.concatenate(
-            [episodes["observation"][k, :, :3].numpy(), episodes["next", "observation"][k, -1:, :3].numpy()]
+        observations = np.concatenate(
+            [episodes["observation"][k].numpy(), episodes["next", "observation"][k, -1:].numpy()]
         )
+        ee = ee_position(observations)
         (line,) = generated.plot(*ee.T, lw=0.8)
         starts = episodes["achieved_goal"][k, 0].numpy().reshape(n_obj, 3)
         goals = episodes["desired_goal"][k, 0].numpy().reshape(n_obj, 3)

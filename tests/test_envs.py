@@ -1,4 +1,5 @@
 import gymnasium as gym
+import mujoco
 import numpy as np
 import pytest
 import torch
@@ -6,8 +7,11 @@ from torchrl.collectors import Collector
 from torchrl.envs.utils import check_env_specs
 
 import torchrl_demoaug  # noqa: F401  (registers the Gymnasium ids)
-from torchrl_demoaug.envs import PandaEnv, TaskSimulation, make_env
+from torchrl_demoaug.envs import PandaEnv, TaskSimulation, layout, make_env
 from torchrl_demoaug.envs.gym_env import GYM_IDS
+from torchrl_demoaug.robot import EE_SITE, FINGER_JOINTS
+from torchrl_demoaug.sim.mjcf import ROBOT_PREFIX
+from torchrl_demoaug.sim.rotations import quat_to_euler
 from torchrl_demoaug.tasks import make_task
 
 TASKS = ["reach", "push", "pick_and_place", "stack"]
@@ -54,6 +58,61 @@ def test_worlds_of_a_batch_get_their_own_streams():
     obs = sim.reset()
     starts = obs.achieved_goal
     assert len({tuple(np.round(s, 6)) for s in starts}) == 8
+    sim.close()
+
+
+def test_observation_layout_names_the_mujoco_state_it_holds():
+    """Every named field of envs/layout.py, read from a stack observation, against MuJoCo's own state."""
+    assert layout.obs_dim(2) == 31
+    covered = np.zeros(layout.obs_dim(2), dtype=int)  # the fields tile the vector: no gap, no overlap
+    for field in (layout.EE_POSITION, layout.EE_VELOCITY, layout.GRIPPER_WIDTH):
+        covered[field] += 1
+    for k in range(2):
+        row = np.arange(layout.obs_dim(2))[layout.block_entries(k)]
+        for field in (
+            layout.BLOCK_POSITION, layout.BLOCK_EULER, layout.BLOCK_LINEAR_VELOCITY, layout.BLOCK_ANGULAR_VELOCITY
+        ):
+            covered[row[field]] += 1
+        assert np.array_equal(row[layout.BLOCK_POSITION], np.arange(layout.obs_dim(2))[layout.block_position(k)])
+    assert (covered == 1).all()
+
+    sim = TaskSimulation(make_task("stack"), num_worlds=2, seed=3)
+    model = sim.model
+    moving = False
+    for _ in range(3):  # the arm moves, the gripper closes, the top block falls onto the bottom one
+        obs = sim.step(np.tile([0.6, -0.4, -0.5, -1.0], (2, 1))).obs.observation
+        assert obs.shape == (2, sim.obs_dim) == (2, 31)
+        for i in range(2):
+            truth = mujoco.MjData(model)  # MuJoCo's own read-out of world i's state, computed afresh
+            truth.qpos[:], truth.qvel[:] = sim.worlds.datas[i].qpos, sim.worlds.datas[i].qvel
+            truth.mocap_pos[:] = sim.worlds.datas[i].mocap_pos
+            mujoco.mj_forward(model, truth)
+            site = model.site(EE_SITE).id
+            velocity = np.zeros(6)  # [angular, linear], world frame
+            mujoco.mj_objectVelocity(model, truth, mujoco.mjtObj.mjOBJ_SITE, site, velocity, 0)
+            o = obs[i].astype(np.float64)
+            np.testing.assert_allclose(layout.ee_position(o), truth.site_xpos[site], atol=1e-6)
+            np.testing.assert_allclose(layout.ee_velocity(o), velocity[3:], atol=1e-5)
+            width = sum(truth.joint(ROBOT_PREFIX + name).qpos[0] for name in FINGER_JOINTS)
+            np.testing.assert_allclose(layout.gripper_width(o), width, atol=1e-6)
+            np.testing.assert_allclose(layout.ee_position_and_width(o), [*truth.site_xpos[site], width], atol=1e-6)
+            in_documented_order = [truth.site_xpos[site], velocity[3:], [width]]  # docs/ENVIRONMENTS.md
+            for k, spec in enumerate(sim.task.objects):
+                joint = model.joint(f"{spec.name}/joint")
+                qpos, qvel = truth.joint(joint.id).qpos, truth.joint(joint.id).qvel
+                body_velocity = np.zeros(6)
+                mujoco.mj_objectVelocity(model, truth, mujoco.mjtObj.mjOBJ_BODY, joint.bodyid[0], body_velocity, 0)
+                block = o[layout.block_entries(k)]
+                np.testing.assert_allclose(o[layout.block_position(k)], qpos[:3], atol=1e-6)
+                np.testing.assert_allclose(block[layout.BLOCK_POSITION], truth.xpos[joint.bodyid[0]], atol=1e-6)
+                np.testing.assert_allclose(block[layout.BLOCK_EULER], quat_to_euler(qpos[3:7]), atol=1e-6)
+                np.testing.assert_allclose(block[layout.BLOCK_LINEAR_VELOCITY], qvel[:3], atol=1e-5)
+                np.testing.assert_allclose(block[layout.BLOCK_ANGULAR_VELOCITY], body_velocity[:3], atol=1e-5)
+                in_documented_order += [qpos[:3], quat_to_euler(qpos[3:7]), qvel[:3], body_velocity[:3]]
+                moving |= np.abs(qvel[:3]).max() > 0.05
+            np.testing.assert_allclose(o, np.concatenate(in_documented_order), atol=1e-5)
+            assert np.abs(velocity[3:]).max() > 0.01  # the fields hold values that tell them apart
+    assert moving
     sim.close()
 
 

@@ -15,6 +15,7 @@ from typing import Callable
 import numpy as np
 
 from torchrl_demoaug.envs.core import Observation, TaskSimulation
+from torchrl_demoaug.envs.layout import ee_position, ee_velocity
 from torchrl_demoaug.tasks.base import CUBE_HALF_SIZE, OBJECT_XY_RANGE
 
 OPEN, CLOSE = 1.0, -1.0
@@ -132,8 +133,8 @@ class ScriptedPolicy:
 
     def act(self, obs: Observation) -> np.ndarray:
         blocks = self.sim.object_positions()
-        ee = obs.observation[:, :3].astype(np.float64)
-        speed = np.linalg.norm(obs.observation[:, 3:6], axis=1)
+        ee = ee_position(obs.observation).astype(np.float64)
+        speed = np.linalg.norm(ee_velocity(obs.observation), axis=1)
         actions = np.zeros((self.sim.num_worlds, 4))
         for i, phases in enumerate(self.plans):
             actions[i] = self._world_action(i, phases, ee[i], speed[i], blocks[i])

@@ -23,6 +23,7 @@ from torchrl_demoaug.demos.convert import episode_to_demonstration
 from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import AUTHORS_NOISE, NoiseRanges, OUNoise, Rngs
 from torchrl_demoaug.envs.core import Observation, TaskSimulation
+from torchrl_demoaug.envs.layout import ee_position_and_width
 from torchrl_demoaug.robot import ACTION_DIM
 
 __all__ = [
@@ -138,7 +139,7 @@ def rescale(
 # -- eq. 4: tracking ------------------------------------------------------------------
 def track(targets: np.ndarray, observation: np.ndarray, noise: np.ndarray, gains: np.ndarray = TRACKING_GAINS):
     """Actions ``[N, 4]`` = clip(gains * (target - [ee, width]) + noise, -1, 1); ``targets [N, 4]``."""
-    current = np.concatenate([observation[:, 0:3], observation[:, 6:7]], axis=1)
+    current = ee_position_and_width(observation)
     return np.clip(gains * (targets - current) + noise, -1.0, 1.0)
 
 

@@ -17,6 +17,7 @@ import numpy as np
 from tensordict import TensorDictBase
 
 from torchrl_demoaug.demos.format import Demonstration
+from torchrl_demoaug.envs.layout import ee_position, gripper_width
 from torchrl_demoaug.robot import GRIPPER_STEP, MAX_GRIPPER_WIDTH
 from torchrl_demoaug.tasks import make_task
 
@@ -101,16 +102,17 @@ def episode_to_demonstration(
         raise ValueError(f"goals of a {task!r} episode must have {3 * n_obj} values, got {achieved.shape[1]}")
     blocks = achieved.reshape(len(achieved), n_obj, 3)
     goals = desired.reshape(n_obj, 3)
-    width = _commanded_width(observation[:, 6].astype(np.float64), action, gripper_step)
+    ee = ee_position(observation)
+    width = _commanded_width(gripper_width(observation).astype(np.float64), action, gripper_step)
     segments = {}
     if task == "pick_and_place":
-        segments["z_start"] = _lift_start(blocks[:, 0, 2], observation[:, 2])
+        segments["z_start"] = _lift_start(blocks[:, 0, 2], ee[:, 2])
     elif task == "stack":
         bottom_distance = np.linalg.norm(blocks[:, 0] - goals[0], axis=1)
         segments["switch"] = _release_frame(bottom_distance, width, spec.distance_threshold)
     return Demonstration(
         task=task,
-        waypoints=np.column_stack([observation[:, 0:3], width]),
+        waypoints=np.column_stack([ee, width]),
         object_starts=blocks[0],
         goals=goals,
         segments=segments,

@@ -10,21 +10,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from torchrl_demoaug.envs.layout import OBJECT_OBS_DIM, obs_dim, pack_block, pack_observation
 from torchrl_demoaug.robot import ACTION_DIM, EE_SITE, Panda
 from torchrl_demoaug.sim import BatchedWorlds, build_model
 from torchrl_demoaug.sim.rotations import quat_to_euler, rotate_by_quat
 from torchrl_demoaug.tasks import Task
 
 N_SUBSTEPS = 20  # 20 x 2 ms = one 40 ms control step (25 Hz), as panda-gym
-OBJECT_OBS_DIM = 12  # position, Euler angles, linear velocity, angular velocity
-ROBOT_OBS_DIM = 7  # end-effector position and velocity, gripper width
 
 
 @dataclass
 class Observation:
     """One batched read-out, every array with leading dimension N."""
 
-    observation: np.ndarray  # float32 [N, 7 + 12 * n_obj]
+    observation: np.ndarray  # float32 [N, ROBOT_OBS_DIM + OBJECT_OBS_DIM * n_obj], laid out as envs/layout.py says
     achieved_goal: np.ndarray  # float32 [N, 3 * n_obj]
     desired_goal: np.ndarray  # float32 [N, 3 * n_obj]
     is_success: np.ndarray  # bool [N]
@@ -64,7 +63,7 @@ class TaskSimulation:
         self.obj_qpos_adr = np.array([model.joint(f"{o.name}/joint").qposadr[0] for o in task.objects])
         self.obj_dof_adr = np.array([model.joint(f"{o.name}/joint").dofadr[0] for o in task.objects])
         self.target_mocap_ids = np.array([model.body(f"{t.name}_target/marker").mocapid[0] for t in task.targets])
-        self.obs_dim = ROBOT_OBS_DIM + OBJECT_OBS_DIM * len(task.objects)
+        self.obs_dim = obs_dim(len(task.objects))
         self.goal_dim = task.goal_dim
         self.action_dim = ACTION_DIM
         self.goals = np.zeros((num_worlds, len(task.targets), 3))
@@ -138,20 +137,24 @@ class TaskSimulation:
         return np.stack([qpos[:, a : a + 3] for a in self.obj_qpos_adr], axis=1)
 
     def observe(self) -> Observation:
+        """The observation in envs/layout.py's layout, the goals and the success flags of every world."""
         w, robot = self.worlds, self.robot
-        parts = [w.site_pos, robot.ee_velocity(w.site_jac, w.qvel), robot.gripper_width(w.qpos)[:, None]]
         positions = self.object_positions()
+        blocks = np.empty((self.num_worlds, len(self.obj_qpos_adr), OBJECT_OBS_DIM))
         for k, (qa, va) in enumerate(zip(self.obj_qpos_adr, self.obj_dof_adr)):
             quat = w.qpos[:, qa + 3 : qa + 7]
             # MuJoCo's free-joint angular velocity is in the body frame; report it in the world frame.
             ang_world = rotate_by_quat(quat, w.qvel[:, va + 3 : va + 6])
-            parts += [positions[:, k], quat_to_euler(quat), w.qvel[:, va : va + 3], ang_world]
+            blocks[:, k] = pack_block(positions[:, k], quat_to_euler(quat), w.qvel[:, va : va + 3], ang_world)
+        observation = pack_observation(
+            w.site_pos, robot.ee_velocity(w.site_jac, w.qvel), robot.gripper_width(w.qpos), blocks
+        )
         achieved = (w.site_pos if self.task.achieved_is_end_effector else positions.reshape(self.num_worlds, -1)).astype(
             np.float32
         )
         desired = self.goals.reshape(self.num_worlds, -1).astype(np.float32)
         return Observation(
-            observation=np.concatenate(parts, axis=1).astype(np.float32),
+            observation=observation,
             achieved_goal=achieved,
             desired_goal=desired,
             is_success=self.task.is_success(achieved, desired),

@@ -43,6 +43,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.envs import EnvBase
 
 from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.envs.layout import BLOCK_POSITION, OBJECT_OBS_DIM, pack_observation
 from torchrl_demoaug.envs.torchrl_env import PandaEnv
 from torchrl_demoaug.hardware.camera import CameraSource, Frame
 from torchrl_demoaug.hardware.goals import FixedGoals, GoalTag
@@ -442,13 +443,12 @@ class FrankaHardwareEnv(EnvBase):
     def _observation_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         state = self._state if self._state is not None else self.robot.read_state()
         self._state = state
-        rows = np.zeros((len(self.task.objects), 12))
+        rows = np.zeros((len(self.task.objects), OBJECT_OBS_DIM))
         for k, block in enumerate(self.tracker.blocks):
             if block is not None:
                 rows[k] = self.tracker.observation_row(k)
-        robot_part = np.concatenate([self._ee_world(state), state.ee_velocity, [state.gripper_width]])
-        observation = np.concatenate([robot_part, rows.reshape(-1)]).astype(np.float32)
-        achieved = rows[:, :3].reshape(-1).astype(np.float32)
+        observation = pack_observation(self._ee_world(state), state.ee_velocity, state.gripper_width, rows)
+        achieved = rows[:, BLOCK_POSITION].reshape(-1).astype(np.float32)
         desired = self._goals.reshape(-1).astype(np.float32)
         return observation, achieved, desired
 

@@ -22,6 +22,7 @@ import numpy as np
 import torch
 
 from torchrl_demoaug.demos.format import REQUIRED_SEGMENTS, Demonstration
+from torchrl_demoaug.envs.layout import ee_position_and_width
 from torchrl_demoaug.hardware.env import FrankaHardwareEnv
 from torchrl_demoaug.teleop.keyboard import KeyboardDevice, terminal_keys
 from torchrl_demoaug.teleop.messages import parse_message
@@ -110,4 +111,4 @@ def record_demonstration(env: FrankaHardwareEnv, teleop, path: str | Path, descr
 
 def _waypoint(td) -> list[float]:
     observation = td["observation"].reshape(-1).numpy().astype(np.float64)
-    return [*observation[:3], observation[6]]
+    return list(ee_position_and_width(observation))

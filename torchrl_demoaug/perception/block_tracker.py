@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from torchrl_demoaug.envs.layout import pack_block
 from torchrl_demoaug.perception.block_measurement import BlockMeasurement
 from torchrl_demoaug.perception.transforms import (
     euler_from_rotation,
@@ -106,10 +107,11 @@ class BlockTracker:
         return np.stack([self._seen(k).position for k in range(self.n_blocks)])
 
     def observation_row(self, k: int) -> np.ndarray:
-        """Block ``k``'s 12 observation entries in the sim's layout: position, Euler xyz, linear and angular velocity."""
+        """Block ``k``'s ``OBJECT_OBS_DIM`` observation entries in the sim's layout (envs/layout.py):
+        position, Euler xyz, linear and angular velocity."""
         block = self._seen(k)
         euler = euler_from_rotation(block.rotation)
-        return np.concatenate([block.position, euler, block.linear_velocity, block.angular_velocity])
+        return pack_block(block.position, euler, block.linear_velocity, block.angular_velocity)
 
     def _seen(self, k: int) -> TrackedBlock:
         block = self.blocks[k]

@@ -17,6 +17,7 @@ import numpy as np
 from torchrl_demoaug.demos.augment import TRACKING_GAINS, track
 from torchrl_demoaug.demos.format import REQUIRED_SEGMENTS, Demonstration
 from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.envs.layout import ee_position_and_width
 from torchrl_demoaug.robot import ACTION_DIM
 from torchrl_demoaug.tasks import make_task
 from torchrl_demoaug.tasks.base import CUBE_HALF_SIZE
@@ -62,8 +63,7 @@ class DemoRecorder:
 
     def _measured(self) -> np.ndarray:
         """[ee x, y, z, gripper width] as the sim measures them now."""
-        observation = self.obs.observation[0].astype(np.float64)
-        return np.concatenate([observation[0:3], observation[6:7]])
+        return ee_position_and_width(self.obs.observation[0].astype(np.float64))
 
     # -- input --------------------------------------------------------------------
     def tick(self, raw_messages: list[str | bytes]) -> None:
