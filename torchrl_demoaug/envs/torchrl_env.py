@@ -125,10 +125,6 @@ class PandaEnv(EnvBase):
         """One RGB frame [height, width, 3] of ``world``."""
         return self.sim.render(world, camera or self.camera, width, height)
 
-    def compute_reward(self, achieved_goal: torch.Tensor, desired_goal: torch.Tensor) -> torch.Tensor:
-        """The task's sparse reward for any batch of goals (used by hindsight relabelling)."""
-        return self.task.compute_reward(achieved_goal, desired_goal)
-
     def close(self, *, raise_if_closed: bool = True) -> None:
         self.sim.close()
         super().close(raise_if_closed=raise_if_closed)
