@@ -21,22 +21,24 @@ from tensordict import TensorDict
 BUFFER_FORMAT = "torchrl_demoaug.demo_buffer"
 BUFFER_VERSION = 1
 METADATA_FILE = "demo_buffer.json"
-# The keys every stored episode carries ([E, T] batch, TorchRL collector layout).
-EPISODE_KEYS = (
+# The keys of a transition the learner reads (TorchRL collector layout); the
+# replay buffer (learner/replay.py) keeps exactly these.
+TRANSITION_KEYS = (
     "observation",
     "achieved_goal",
     "desired_goal",
     "action",
-    "episode",
     ("next", "observation"),
     ("next", "achieved_goal"),
     ("next", "desired_goal"),
     ("next", "reward"),
-    ("next", "is_success"),
     ("next", "done"),
     ("next", "terminated"),
     ("next", "truncated"),
 )
+# The keys every stored episode carries ([E, T] batch): the transition keys plus
+# the collector's episode counter and the success flag.
+EPISODE_KEYS = TRANSITION_KEYS + ("episode", ("next", "is_success"))
 
 
 def save_demo_buffer(episodes: TensorDict, path: str | os.PathLike, metadata: dict) -> Path:

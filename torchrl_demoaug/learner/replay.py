@@ -26,21 +26,9 @@ from torchrl.data.replay_buffers.samplers import Sampler
 from torchrl.data.replay_buffers.storages import Storage
 from torchrl.envs import Transform
 
-AGENT, DEMO = 0, 1
+from torchrl_demoaug.demos.buffer import TRANSITION_KEYS
 
-TRANSITION_KEYS = (
-    "observation",
-    "achieved_goal",
-    "desired_goal",
-    "action",
-    ("next", "observation"),
-    ("next", "achieved_goal"),
-    ("next", "desired_goal"),
-    ("next", "reward"),
-    ("next", "done"),
-    ("next", "terminated"),
-    ("next", "truncated"),
-)
+AGENT, DEMO = 0, 1
 
 
 def episodes_for_storage(batch: TensorDictBase) -> TensorDictBase:
