@@ -15,7 +15,7 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from torchrl_demoaug.envs import PandaEnv
-from torchrl_demoaug.learner.checkpoint import load_policy
+from torchrl_demoaug.learner.checkpoint import load_run_policy
 from torchrl_demoaug.learner.evaluation import evaluate, record_video
 
 
@@ -27,7 +27,7 @@ def main() -> None:
     parser.add_argument("--video", type=Path, default=None, help="write an mp4 of one episode here")
     args = parser.parse_args()
 
-    policy, cfg, epoch = load_policy(args.run_dir)
+    policy, cfg, epoch = load_run_policy(args.run_dir)
     cfg = OmegaConf.create(cfg)
     env = PandaEnv(cfg.env.task, num_worlds=args.episodes, seed=args.seed)
     success = evaluate(env, policy)

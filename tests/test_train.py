@@ -93,14 +93,14 @@ def test_bad_configs_fail_before_training_with_the_fix(tmp_path, overrides, mess
 
 @pytest.mark.parametrize("algo", ["td3", "sac"])
 def test_alternative_algorithms_train_with_the_same_buffer(tmp_path, algo):
-    from torchrl_demoaug.learner.checkpoint import load_policy
+    from torchrl_demoaug.learner.checkpoint import load_run_policy
 
     run = tmp_path / algo
     train(tmp_path, "+exp=push_drag", f"algo={algo}", "scale=tiny", "epochs=1", "demo.n_episodes=4",
           "demo.num_worlds=8", f"hydra.run.dir={run}")
     row = metrics(run)[0]
     assert float(row["loss_critic"]) > 0 and int(row["demo_episodes"]) == 4
-    policy, cfg, _ = load_policy(run)
+    policy, cfg, _ = load_run_policy(run)
     assert cfg["algo"]["name"] == algo
 
 

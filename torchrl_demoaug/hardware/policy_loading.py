@@ -14,7 +14,8 @@ Accepted today, told apart by the file's contents:
 
 - a training run directory (``scripts/train.py``'s output) or its
   ``checkpoint/state.pt``: the deterministic policy (normaliser + actor) of
-  its last checkpoint.
+  its last checkpoint (``learner.checkpoint.load_run_policy``, which also
+  returns the run's config and epoch).
 """
 
 from __future__ import annotations
@@ -49,7 +50,7 @@ def load_policy(
     """A policy for the Collector from the file at ``path`` (see the module docstring for what it may hold)."""
     path = os.fspath(path)
     if os.path.isdir(path):
-        return learner_checkpoint.load_policy(path, device)[0]
+        return learner_checkpoint.load_run_policy(path, device)[0]
     kind = _archive_kind(path)
     if kind == "export":
         module = torch.export.load(path).module().to(device)

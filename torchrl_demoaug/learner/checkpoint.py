@@ -62,12 +62,13 @@ def load_checkpoint(path: Path, replay_buffer) -> dict:
     return state
 
 
-def load_policy(run_dir: Path, device: str = "cpu"):
-    """The deterministic policy (normaliser + actor) of a run's last checkpoint.
+def load_run_policy(run_dir: Path, device: str = "cpu"):
+    """The deterministic policy (normaliser + actor) of a training run's last checkpoint, with the run's config.
 
     Returns ``(policy, config, epoch)``; ``policy`` is a TensorDictModule reading
     ``observation`` and ``desired_goal`` and writing ``action``: it runs on the
-    simulated and on the hardware env alike.
+    simulated and on the hardware env alike. For the policy alone, from a run
+    or any other policy file, use ``torchrl_demoaug.hardware.load_policy``.
     """
     checkpoint = find_checkpoint(run_dir)
     if checkpoint is None:
