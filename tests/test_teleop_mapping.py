@@ -24,7 +24,7 @@ GOOD = {"t": 1.5, "pos": [0.1, 1.0, -0.3], "quat": [0, 0, 0, 1], "grip": 1, "but
 
 
 def test_the_paper_unity_calibration_is_sim_equals_z_minus_x_y():
-    # docs: /work/shared/demos/oculus/README.md, sim = [z_vr, -x_vr, y_vr]
+    # demos/README.md and docs/DEMOS.md: sim = [z_vr, -x_vr, y_vr]
     assert np.allclose(calibrate(CALIBRATIONS["unity"], [1.0, 2.0, 3.0]), [3.0, -1.0, 2.0])
 
 
