@@ -25,14 +25,14 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from torchrl_demoaug.learner.agent import make_agent
-from torchrl_demoaug.learner.checkpoint import find_checkpoint, load_checkpoint, rng_state, save_checkpoint, set_rng_state
+from torchrl_demoaug.learner.checkpoint import TrainingState, find_checkpoint, load_checkpoint, save_checkpoint
 from torchrl_demoaug.learner.demo_sources import initial_demo_episodes
 from torchrl_demoaug.learner.evaluation import evaluate, record_video
 from torchrl_demoaug.learner.factories import (
-    make_buffer, make_collector, make_eval_env, make_generated_successes, make_loss, make_simulation, make_train_env,
-    validate,
+    make_buffer, make_collector, make_eval_env, make_generated_successes, make_loss, make_normalizer_goals,
+    make_simulation, make_train_env, validate,
 )
-from torchrl_demoaug.learner.loss import update_loss
+from torchrl_demoaug.learner.loss import total_loss, update_losses, updates_actor
 from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger
 from torchrl_demoaug.learner.provenance import RunProvenance
 from torchrl_demoaug.learner.replay import whole_episodes
@@ -59,6 +59,25 @@ def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool]:
     # Keys added to conf/ since the run was saved take their defaults; everything the run saved wins.
     defaults = OmegaConf.create(OmegaConf.to_container(cfg))
     return OmegaConf.merge(defaults, saved, OmegaConf.from_dotlist(overrides)), run_dir, True
+
+
+def update(loss, optimizer, batch, update_actor: bool):
+    """One gradient step of actor and critic (the critic alone on TD3's delayed steps)."""
+    losses = update_losses(loss, batch, update_actor)
+    optimizer.zero_grad()
+    total_loss(losses).backward()
+    optimizer.step()
+    return losses.detach()
+
+
+def loss_means(losses: list) -> dict:
+    """The epoch's mean of each logged loss term (the actor's over the updates that computed it)."""
+    def mean(keys: tuple[str, ...]) -> float:
+        values = [out[key] for out in losses for key in keys if key in out.keys()]
+        return torch.stack(values).mean().item() if values else float("nan")
+
+    return {"loss_actor": mean(("loss_actor",)), "loss_critic": mean(("loss_value", "loss_qvalue")),
+            "mean_q": mean(("pred_value",))}
 
 
 def stop_rule_met(stop: DictConfig, rows: list[dict]) -> str | None:
@@ -89,16 +108,21 @@ def main(cfg: DictConfig) -> float:
     loss, target_update, optimizer = make_loss(cfg, agent, env)
     buffer = make_buffer(cfg, env)
     generated = make_generated_successes(cfg)  # None unless demo=generated_successes
+    normalizer_goals = make_normalizer_goals(cfg, buffer)
+    policy_delay = cfg.algo.get("policy_delay", 1)  # TD3's; DDPG and SAC move their actor every update
 
+    training_state = TrainingState(
+        {"loss": loss, "normalizer": agent.normalizer, "optimizer": optimizer, "generated_successes": generated},
+        actor=agent.actor,
+        dims={"obs": obs_dim, "goal": goal_dim, "action": env.action_spec.shape[-1]},
+        config=OmegaConf.to_container(cfg),
+    )
     start_epoch, env_steps, wall_clock, run_id = 0, 0, 0.0, None
     checkpoint = find_checkpoint(run_dir) if resuming else None
     if checkpoint is not None:
-        state = load_checkpoint(checkpoint, buffer)
-        loss.load_state_dict(state["loss"])
-        agent.normalizer.load_state_dict(state["normalizer"])
-        optimizer.load_state_dict(state["optimizer"])
-        set_rng_state(state["rng"])
-        start_epoch, env_steps, wall_clock, run_id = state["epoch"] + 1, state["env_steps"], state["wall_clock"], state["run_id"]
+        counters = training_state.restore(load_checkpoint(checkpoint, buffer))
+        start_epoch, env_steps, wall_clock = counters["epoch"] + 1, counters["env_steps"], counters["wall_clock"]
+        run_id = counters["run_id"]
         log.info("resuming %s at epoch %d", run_dir, start_epoch)
     else:
         demos = initial_demo_episodes(cfg.demo, cfg.env, functools.partial(make_simulation, cfg), cfg.seed)
@@ -110,7 +134,7 @@ def main(cfg: DictConfig) -> float:
     metrics = MetricsCSV(run_dir / "metrics.csv", resume_after_epoch=start_epoch - 1 if checkpoint else None)
     collector = make_collector(cfg, env, agent.exploration_policy)
     if checkpoint is not None:
-        collector.set_seed(state["env_seed"])  # every worker's env and pre-play continue on fresh streams
+        collector.set_seed(counters["env_seed"])  # every worker's env and pre-play continue on fresh streams
     batches = iter(collector)
     cycles = cfg.scale.cycles_per_epoch
     progress = tqdm(total=cfg.epochs * cycles, initial=start_epoch * cycles, desc="train", unit="cycle")
@@ -125,7 +149,7 @@ def main(cfg: DictConfig) -> float:
             collected = next(batches).reshape(-1, env.task.max_episode_steps)  # [episodes, T]
             episodes = whole_episodes(collected)
             buffer.extend(episodes)
-            agent.normalizer.update(episodes["observation"], buffer.sampler.goals_as_sampled(episodes))
+            agent.normalizer.update(episodes["observation"], normalizer_goals(episodes))
             if generated is not None and generated.add_episodes(episodes):
                 made = generated.generate(cfg.demo.per_success, max_attempts=4 * cfg.demo.per_success)
                 if made is not None and made.shape[0]:
@@ -135,22 +159,17 @@ def main(cfg: DictConfig) -> float:
             t1 = time.perf_counter()
             # learn: a share of every batch from the demo storage, hindsight goals on agent rows
             first_update = (epoch * cycles + cycle) * cfg.scale.updates_per_cycle
-            for update in range(first_update, first_update + cfg.scale.updates_per_cycle):
+            for index in range(first_update, first_update + cfg.scale.updates_per_cycle):
                 batch = agent.normalizer(buffer.sample().to(device))
-                out = loss(batch)
-                optimizer.zero_grad()
-                update_loss(out, update, cfg.algo.policy_delay).backward()
-                optimizer.step()
-                losses.append(out.detach())
+                losses.append(update(loss, optimizer, batch, updates_actor(index, policy_delay)))
             target_update.step()
             collector.update_policy_weights_()
             collect_time += t1 - t0
             update_time += time.perf_counter() - t1
             progress.update(1)
 
-        eval_success = evaluate(eval_env, agent.policy, device)
+        eval_success = evaluate(eval_env, agent.policy)
         wall_clock += time.perf_counter() - epoch_start
-        stacked = torch.stack(losses)
         row = {
             "epoch": epoch,
             "eval_success": eval_success,
@@ -158,9 +177,7 @@ def main(cfg: DictConfig) -> float:
             "env_steps": env_steps,
             "episodes": env_steps // env.task.max_episode_steps,
             "wall_clock_s": round(wall_clock, 2),
-            "loss_actor": stacked["loss_actor"].mean().item(),
-            "loss_critic": stacked["loss_value" if "loss_value" in stacked.keys() else "loss_qvalue"].mean().item(),
-            "mean_q": stacked["pred_value"].mean().item() if "pred_value" in stacked.keys() else float("nan"),
+            **loss_means(losses),
             "agent_episodes": len(buffer.storage.agent),
             "demo_episodes": buffer.storage.num_demo_episodes(),
             "env_steps_per_s": round(cycles * cfg.scale.num_worlds * env.task.max_episode_steps / collect_time, 1),
@@ -177,22 +194,13 @@ def main(cfg: DictConfig) -> float:
                 import wandb
 
                 wandb_logger.experiment.log({"policy_video": wandb.Video(str(video))}, step=epoch)
-        state = {
-            "epoch": epoch,
-            "env_steps": env_steps,
-            "wall_clock": wall_clock,
-            "loss": loss.state_dict(),
-            "actor": agent.actor.state_dict(),
-            "dims": {"obs": obs_dim, "goal": goal_dim, "action": env.action_spec.shape[-1]},
-            "normalizer": agent.normalizer.state_dict(),
-            "optimizer": optimizer.state_dict(),
-            # the next epoch's episodes come from this seed: a resumed run collects fresh ones
-            "env_seed": cfg.seed + 1000 * (epoch + 1),
-            "rng": rng_state(),
-            "run_id": wandb_logger.experiment.id if wandb_logger is not None else None,
-            "config": OmegaConf.to_container(cfg),
-        }
-        collector.set_seed(state["env_seed"])
+        # The next epoch's episodes come from this seed: a resumed run collects fresh ones.
+        env_seed = cfg.seed + 1000 * (epoch + 1)
+        collector.set_seed(env_seed)
+        state = training_state.capture(
+            epoch=epoch, env_steps=env_steps, wall_clock=wall_clock, env_seed=env_seed,
+            run_id=wandb_logger.experiment.id if wandb_logger is not None else None,
+        )
         save_checkpoint(run_dir, state, buffer)
         provenance.epoch_done(epoch)
         stop_reason = stop_rule_met(cfg.stop, metrics.rows)

@@ -10,7 +10,7 @@ from tests.test_replay import _buffer
 from torchrl_demoaug.envs import PandaEnv
 from torchrl_demoaug.learner.agent import make_agent
 from torchrl_demoaug.learner.factories import make_loss
-from torchrl_demoaug.learner.loss import update_loss
+from torchrl_demoaug.learner.loss import total_loss, update_losses, updates_actor
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -26,9 +26,11 @@ def _learner(algo: str):
 
 def _one_update(agent, loss, optimizer, update_index, policy_delay):
     batch = agent.normalizer(_buffer(batch_size=64).sample())
+    losses = update_losses(loss, batch, updates_actor(update_index, policy_delay))
     optimizer.zero_grad()
-    update_loss(loss(batch), update_index, policy_delay).backward()
+    total_loss(losses).backward()
     optimizer.step()
+    return losses
 
 
 def _snapshot(params):
@@ -44,20 +46,21 @@ def test_td3_updates_its_actor_every_second_update_and_its_critic_every_update()
     assert cfg.algo.policy_delay == 2
     for update_index, actor_moves in [(0, True), (1, False), (2, True), (3, False)]:
         actor, critic = _snapshot(loss.actor_network_params), _snapshot(loss.qvalue_network_params)
-        _one_update(agent, loss, optimizer, update_index, cfg.algo.policy_delay)
+        losses = _one_update(agent, loss, optimizer, update_index, cfg.algo.policy_delay)
         assert _changed(actor, loss.actor_network_params) == actor_moves, update_index
+        assert ("loss_actor" in losses.keys()) == actor_moves  # not even computed when unused
         assert _changed(critic, loss.qvalue_network_params), update_index
 
 
 def test_ddpg_updates_its_actor_every_update():
     cfg, agent, loss, optimizer = _learner("ddpg")
-    assert cfg.algo.policy_delay == 1
+    assert "policy_delay" not in cfg.algo
     for update_index in range(3):
         actor = _snapshot(loss.actor_network_params)
-        _one_update(agent, loss, optimizer, update_index, cfg.algo.policy_delay)
+        _one_update(agent, loss, optimizer, update_index, 1)
         assert _changed(actor, loss.actor_network_params)
 
 
 def test_policy_delay_below_one_is_refused():
     with pytest.raises(ValueError, match="policy_delay must be >= 1"):
-        update_loss({"loss_actor": torch.tensor(1.0)}, 0, 0)
+        updates_actor(0, 0)

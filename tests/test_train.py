@@ -77,30 +77,43 @@ def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):
         (["+exp=push_baseline", "demo.share=1.5"], "must be in [0, 1]"),
         (["env=push", "demo=human", "demo.name=stack"], "is a 'stack' demonstration but the task is 'push'"),
         (["+exp=no_such_experiment"], "Could not find 'exp/no_such_experiment'"),
-        (["resume=/nonexistent/run"], "no train_config.yaml there"),
         (["env=push", "algo=td3", "algo.policy_delay=0"], "algo.policy_delay=0 must be an integer >= 1"),
+        (["env=push", "algo=sac", "algo.action_l2=0.5"], "Could not override 'algo.action_l2'"),
+        (["env=push", "algo=sac", "+algo.noise_sigma=0.1"], "algo=sac does not use algo.noise_sigma"),
         (["env=push", "device=banana"], "device='banana' is not a torch device"),
+        (["env=push", "buffer.normalizer_goals=raw"], "use relabelled or collected"),
         pytest.param(["env=push", "device=cuda"], "torch sees no CUDA GPU", id="cuda-without-gpu",
                      marks=pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has a GPU")),
     ],
 )
-def test_bad_configs_fail_before_training_with_the_fix(tmp_path, overrides, message):
-    result = train(tmp_path, *overrides, f"hydra.run.dir={tmp_path / 'run'}", check=False)
+def test_bad_configs_are_refused_with_the_fix(overrides, message):
+    # Composed in-process as train.py composes them (a process per case took 12 s each).
+    from hydra import compose, initialize_config_dir
+
+    from torchrl_demoaug.learner.factories import validate
+
+    with pytest.raises(Exception) as refused:
+        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+            validate(compose("train", overrides=overrides))
+    assert message in str(refused.value)
+
+
+def test_a_bad_config_fails_the_script_before_training(tmp_path):
+    result = train(tmp_path, "resume=/nonexistent/run", f"hydra.run.dir={tmp_path / 'run'}", check=False)
     assert result.returncode != 0
-    assert message in result.stderr
+    assert "no train_config.yaml there" in result.stderr
     assert not (tmp_path / "run" / "metrics.csv").exists()
 
 
-@pytest.mark.parametrize("algo", ["td3", "sac"])
-def test_alternative_algorithms_train_with_the_same_buffer(tmp_path, algo):
+# TD3 moves its actor every second update, so it takes one epoch more (measured: 0.0, 0.0, 0.5, 1.0).
+@pytest.mark.parametrize("algo,epochs", [("td3", 4), ("sac", 3)])
+def test_alternative_algorithms_learn_reach_like_ddpg(tmp_path, algo, epochs):
     from torchrl_demoaug.learner.checkpoint import load_run_policy
 
     run = tmp_path / algo
-    train(tmp_path, "+exp=push_drag", f"algo={algo}", "scale=tiny", "epochs=1", "demo.n_episodes=4",
-          "demo.num_worlds=8", f"hydra.run.dir={run}")
-    row = metrics(run)[0]
-    assert float(row["loss_critic"]) > 0 and int(row["demo_episodes"]) == 4
-    policy, cfg, _ = load_run_policy(run)
+    train(tmp_path, "env=reach", f"algo={algo}", "scale=ci", f"epochs={epochs}", f"hydra.run.dir={run}")
+    assert float(metrics(run)[-1]["eval_success"]) >= 0.9
+    _, cfg, _ = load_run_policy(run)
     assert cfg["algo"]["name"] == algo
 
 
@@ -109,10 +122,11 @@ def test_resume_fills_keys_added_to_conf_since_the_run_was_saved(tmp_path):
 
     run = tmp_path / "reach"
     train(tmp_path, "env=reach", "scale=tiny", "epochs=1", f"hydra.run.dir={run}")
-    # A run saved before `collector` and `algo.policy_delay` existed.
+    # A run saved before `collector`, `stop` and `buffer.normalizer_goals` existed.
     saved = OmegaConf.load(run / "train_config.yaml")
     del saved["collector"]
-    del saved.algo["policy_delay"]
+    del saved["stop"]
+    del saved.buffer["normalizer_goals"]
     OmegaConf.save(saved, run / "train_config.yaml")
     train(tmp_path, f"resume={run}", "epochs=2")
     assert [r["epoch"] for r in metrics(run)] == ["0", "1"]

@@ -49,6 +49,23 @@ class GeneratedSuccesses:
             )
         return int(final_success.sum())
 
+    def state_dict(self) -> dict:
+        """The stored successes and every random stream, so that a resumed run augments as an uninterrupted one."""
+        return {
+            "sources": list(self.sources),
+            "rng": self.rng.bit_generator.state,
+            "sim_rngs": [r.bit_generator.state for r in self.sim.rngs],
+            "attempts": self.attempts,
+            "successes": self.successes,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.sources = deque(state["sources"], maxlen=self.sources.maxlen)
+        self.rng.bit_generator.state = state["rng"]
+        for rng, saved in zip(self.sim.rngs, state["sim_rngs"], strict=True):
+            rng.bit_generator.state = saved
+        self.attempts, self.successes = state["attempts"], state["successes"]
+
     def generate(self, n_success: int, max_attempts: int | None = None) -> TensorDict | None:
         """Up to ``n_success`` successful episodes ``[E, T]`` augmented from one stored success drawn at random.
 

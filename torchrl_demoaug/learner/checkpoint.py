@@ -1,31 +1,58 @@
 """Everything a run needs to continue exactly where it stopped, written atomically.
 
-``<run>/checkpoint/`` holds ``state.pt`` (networks, optimisers, normaliser,
-RNG states, epoch, logger run id, ...) and ``buffer/`` (both storages and
+``<run>/checkpoint/`` holds ``state.pt`` (``TrainingState``: networks,
+optimisers, normaliser, RNG states, epoch, logger run id, ...) and ``buffer/`` (both storages and
 the sampler). A new checkpoint is written beside the old one and swapped in
 by renames, so a run killed mid-write still has its previous checkpoint.
 """
 
 from __future__ import annotations
 
-import random
 import shutil
 from pathlib import Path
 
-import numpy as np
 import torch
+from torchrl.checkpoint import GlobalRNGState
 
 STATE_FILE = "state.pt"
 
 
-def rng_state() -> dict:
-    return {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()}
+class TrainingState:
+    """What a checkpoint's ``state.pt`` holds, named once, so that saving and restoring can't drift apart.
 
+    ``parts``: every object with ``state_dict``/``load_state_dict`` whose state a
+    run needs (loss with its networks and targets, normaliser, optimiser, the
+    generated-successes augmenter, ...), under the name it is stored as. Also
+    the process-global random streams (torchrl's ``GlobalRNGState``: Python,
+    NumPy, torch CPU and, when in use, CUDA), the run's counters, and what a
+    policy needs to be rebuilt without the run (``actor``, ``dims``, ``config``).
+    """
 
-def set_rng_state(state: dict) -> None:
-    torch.set_rng_state(state["torch"])
-    np.random.set_state(state["numpy"])
-    random.setstate(state["python"])
+    def __init__(self, parts: dict, actor, dims: dict, config: dict):
+        self.parts = {name: part for name, part in parts.items() if part is not None}
+        self.actor, self.dims, self.config = actor, dims, config
+        self.rng = GlobalRNGState()
+
+    def capture(self, **counters) -> dict:
+        return {
+            **counters,
+            **{name: part.state_dict() for name, part in self.parts.items()},
+            "rng": self.rng.state_dict(),
+            "actor": self.actor.state_dict(),
+            "dims": self.dims,
+            "config": self.config,
+        }
+
+    def restore(self, state: dict) -> dict:
+        """Load every part and the random streams (last); returns the counters."""
+        missing = [name for name in self.parts if name not in state]
+        if missing:
+            raise KeyError(f"the checkpoint holds no state for {', '.join(missing)}: was it written by another kind of run?")
+        for name, part in self.parts.items():
+            part.load_state_dict(state[name])
+        self.rng.load_state_dict(state["rng"])
+        known = {*self.parts, "rng", "actor", "dims", "config"}
+        return {key: value for key, value in state.items() if key not in known}
 
 
 def save_checkpoint(run_dir: Path, state: dict, replay_buffer) -> Path:

@@ -10,7 +10,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 
 @torch.no_grad()
-def evaluate(env, policy, device="cpu") -> float:
+def evaluate(env, policy) -> float:
     """One fixed-length episode in every world of ``env``; share that end in success."""
     with set_exploration_type(ExplorationType.DETERMINISTIC):
         rollout = env.rollout(env.task.max_episode_steps, policy, break_when_any_done=False, auto_cast_to_device=True)

@@ -21,7 +21,14 @@ from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv
 from torchrl_demoaug.learner.replay import make_replay_buffer
 from torchrl_demoaug.tasks import TASKS, Task, make_task
 
-ALGOS = ("ddpg", "td3", "sac")
+# The keys of each conf/algo/<name>.yaml beside those of conf/algo/_shared.yaml: an override
+# of a key an algorithm does not read is refused instead of silently ignored.
+SHARED_ALGO_KEYS = {"name", "gamma", "lr_actor", "lr_critic", "tau", "hidden", "norm_eps", "norm_clip"}
+ALGO_KEYS = {
+    "ddpg": {"action_l2", "clip_target", "noise_sigma", "random_action_share"},
+    "td3": {"policy_noise", "noise_clip", "policy_delay", "noise_sigma", "random_action_share"},
+    "sac": {"alpha_init", "lr_alpha"},
+}
 
 
 def validate(cfg: DictConfig) -> None:
@@ -34,10 +41,17 @@ def validate(cfg: DictConfig) -> None:
         raise ValueError(f"device={cfg.device}: torch sees no CUDA GPU on this machine; use device=cpu")
     if cfg.env.task not in TASKS:
         raise ValueError(f"env.task={cfg.env.task!r} is not a task; use one of {', '.join(TASKS)}")
-    if cfg.algo.name not in ALGOS:
-        raise ValueError(f"algo={cfg.algo.name!r} is not supported; use one of {', '.join(ALGOS)}")
-    if not (isinstance(cfg.algo.policy_delay, int) and cfg.algo.policy_delay >= 1):
-        raise ValueError(f"algo.policy_delay={cfg.algo.policy_delay} must be an integer >= 1 (1: DDPG, 2: TD3's delay)")
+    if cfg.algo.name not in ALGO_KEYS:
+        raise ValueError(f"algo={cfg.algo.name!r} is not supported; use one of {', '.join(ALGO_KEYS)}")
+    ignored = sorted(set(cfg.algo) - SHARED_ALGO_KEYS - ALGO_KEYS[cfg.algo.name])
+    if ignored:
+        raise ValueError(
+            f"algo={cfg.algo.name} does not use {', '.join(f'algo.{k}' for k in ignored)}; its own keys are "
+            f"{', '.join(sorted(ALGO_KEYS[cfg.algo.name]))} (conf/algo/{cfg.algo.name}.yaml)"
+        )
+    delay = cfg.algo.get("policy_delay", 1)
+    if not (isinstance(delay, int) and delay >= 1):
+        raise ValueError(f"algo.policy_delay={delay} must be an integer >= 1 (1: every update, 2: TD3's delay)")
     if cfg.demo.source not in SOURCES:
         raise ValueError(f"demo.source={cfg.demo.source!r} is unknown; use one of {', '.join(SOURCES)}")
     if not 0.0 <= cfg.demo.share <= 1.0:
@@ -48,6 +62,8 @@ def validate(cfg: DictConfig) -> None:
         load_demonstration(cfg.demo.name, cfg.env.task)  # raises if the demo is of another task
     if cfg.preplay.enabled:
         load_demonstration(cfg.preplay.demo, cfg.env.task)
+    if cfg.buffer.normalizer_goals not in ("relabelled", "collected"):
+        raise ValueError(f"buffer.normalizer_goals={cfg.buffer.normalizer_goals!r}: use relabelled or collected")
     if cfg.collector.backend not in ("direct", "process", "ray"):
         raise ValueError(f"collector.backend={cfg.collector.backend!r}: use direct, process or ray")
     if cfg.scale.num_worlds < 1 or cfg.scale.cycles_per_epoch < 1:
@@ -139,6 +155,15 @@ def make_buffer(cfg: DictConfig, env: EnvBase):
         her_k=cfg.buffer.her_k,
         seed=cfg.seed,
     )
+
+
+def make_normalizer_goals(cfg: DictConfig, buffer):
+    """What the goal normaliser learns its statistics from: ``episodes -> goals [E, T, goal_dim]``."""
+    if cfg.buffer.normalizer_goals == "relabelled":
+        return buffer.sampler.goals_as_sampled
+    if cfg.buffer.normalizer_goals == "collected":
+        return lambda episodes: episodes["desired_goal"]
+    raise ValueError(f"buffer.normalizer_goals={cfg.buffer.normalizer_goals!r}: use relabelled or collected")
 
 
 def make_generated_successes(cfg: DictConfig) -> GeneratedSuccesses | None:

@@ -1,13 +1,13 @@
 """DDPG as in the paper's code: torchrl's ``DDPGLoss`` plus an action-L2
 penalty on the actor and a critic target clipped to the range of returns a
 -1/0 reward allows, [-1/(1-gamma), 0]. Also the one rule shared by every
-algorithm's update: which loss terms a given update optimises."""
+algorithm's update: which loss terms a given update computes and optimises."""
 
 from __future__ import annotations
 
 import torch
-from tensordict import TensorDictBase
-from torchrl.objectives import DDPGLoss, ValueEstimators
+from tensordict import TensorDict, TensorDictBase
+from torchrl.objectives import DDPGLoss, TD3Loss, ValueEstimators
 from torchrl.objectives.value import TD0Estimator
 
 
@@ -57,14 +57,29 @@ class DDPGHERLoss(DDPGLoss):
         return -q.mean() + self.action_l2 * l2, {"action_l2": l2.detach()}
 
 
-def update_loss(losses: TensorDictBase, update_index: int, policy_delay: int = 1) -> torch.Tensor:
-    """The sum of the ``loss_*`` terms to back-propagate in update number ``update_index``.
-
-    The actor's term is left out except on every ``policy_delay``-th update
-    (TD3's delayed policy updates; 1 = every update). Its parameters then get
-    no gradient at all, so Adam leaves them, and their moments, untouched.
-    """
+def updates_actor(update_index: int, policy_delay: int = 1) -> bool:
+    """Whether update number ``update_index`` moves the actor: every ``policy_delay``-th
+    update (TD3's delayed policy updates; 1 = every update)."""
     if policy_delay < 1:
         raise ValueError(f"algo.policy_delay must be >= 1, got {policy_delay}")
-    update_actor = update_index % policy_delay == 0
-    return sum(value for key, value in losses.items() if key.startswith("loss_") and (update_actor or key != "loss_actor"))
+    return update_index % policy_delay == 0
+
+
+def update_losses(loss_module, batch: TensorDictBase, update_actor: bool = True) -> TensorDictBase:
+    """The loss terms of one update. On an update that leaves the actor alone only the
+    critic's loss is computed (as TorchRL's sota TD3 does): the actor's would be thrown away."""
+    if update_actor:
+        return loss_module(batch)
+    if isinstance(loss_module, DDPGLoss):
+        key, (loss, metadata) = "loss_value", loss_module.loss_value(batch)
+    elif isinstance(loss_module, TD3Loss):
+        key, (loss, metadata) = "loss_qvalue", loss_module.value_loss(batch)
+    else:
+        raise ValueError(f"{type(loss_module).__name__} has no critic-only update; use algo.policy_delay=1")
+    metadata.pop("td_error", None)  # per sample, for prioritised replay, which this buffer is not
+    return TensorDict({key: loss, **metadata}, [])
+
+
+def total_loss(losses: TensorDictBase) -> torch.Tensor:
+    """The sum of the ``loss_*`` terms: one optimiser steps actor and critic together."""
+    return sum(value for key, value in losses.items() if key.startswith("loss_"))
