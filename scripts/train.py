@@ -32,7 +32,7 @@ from torchrl_demoaug.learner.factories import (
     make_buffer, make_collector, make_eval_env, make_generated_successes, make_loss, make_normalizer_goals,
     make_simulation, make_train_env, validate,
 )
-from torchrl_demoaug.learner.loss import total_loss, update_losses, updates_actor
+from torchrl_demoaug.learner.loss import update, updates_actor
 from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger
 from torchrl_demoaug.learner.provenance import RunProvenance
 from torchrl_demoaug.learner.replay import whole_episodes
@@ -59,15 +59,6 @@ def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool]:
     # Keys added to conf/ since the run was saved take their defaults; everything the run saved wins.
     defaults = OmegaConf.create(OmegaConf.to_container(cfg))
     return OmegaConf.merge(defaults, saved, OmegaConf.from_dotlist(overrides)), run_dir, True
-
-
-def update(loss, optimizer, batch, update_actor: bool):
-    """One gradient step of actor and critic (the critic alone on TD3's delayed steps)."""
-    losses = update_losses(loss, batch, update_actor)
-    optimizer.zero_grad()
-    total_loss(losses).backward()
-    optimizer.step()
-    return losses.detach()
 
 
 def loss_means(losses: list) -> dict:

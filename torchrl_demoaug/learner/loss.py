@@ -83,3 +83,12 @@ def update_losses(loss_module, batch: TensorDictBase, update_actor: bool = True)
 def total_loss(losses: TensorDictBase) -> torch.Tensor:
     """The sum of the ``loss_*`` terms: one optimiser steps actor and critic together."""
     return sum(value for key, value in losses.items() if key.startswith("loss_"))
+
+
+def update(loss_module, optimizer, batch: TensorDictBase, update_actor: bool = True) -> TensorDictBase:
+    """One gradient step of actor and critic (of the critic alone when ``update_actor`` is False)."""
+    losses = update_losses(loss_module, batch, update_actor)
+    optimizer.zero_grad()
+    total_loss(losses).backward()
+    optimizer.step()
+    return losses.detach()
