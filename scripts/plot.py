@@ -33,8 +33,11 @@ from omegaconf import OmegaConf  # noqa: E402
 
 def experiment_name(cfg) -> str:
     # Runs made before experiments carried a name: label them as the presets do.
-    default = f"{cfg.env.task}_baseline" if cfg.demo.source == "none" else f"{cfg.env.task}_{cfg.demo.source}_{cfg.demo.name}"
-    return str(OmegaConf.select(cfg, "name", default=default))
+    if OmegaConf.select(cfg, "name") is not None:
+        return str(cfg.name)
+    if cfg.demo.source == "none":
+        return f"{cfg.env.task}_baseline"
+    return f"{cfg.env.task}_{cfg.demo.source}_{OmegaConf.select(cfg, 'demo.name', default=cfg.env.task)}"
 
 
 def is_cut(run_dir: Path) -> bool:

@@ -63,3 +63,30 @@ def test_a_reference_on_the_epoch_axis_or_with_bad_columns_is_refused(tmp_path):
     reference.write_text("round,seed_a\n0,0.0\n")
     failed = run_plot(str(tmp_path / "runs"), "--x", "episodes", "--reference", str(reference), check=False)
     assert failed.returncode != 0 and "needs an 'epoch' column" in failed.stderr
+
+
+def test_records_are_filed_with_their_status_and_cut_ones_stay_out_of_figures(tmp_path):
+    import json
+
+    for seed, status in ((0, "complete"), (1, "running")):
+        run = tmp_path / "runs" / f"s{seed}"
+        write_run(run, "push_drag", [0.2, 0.9])
+        (run / "train_config.yaml").write_text(f"name: push_drag\nseed: {seed}\nenv: {{task: push}}\ndemo: {{source: human}}\n")
+        segment = {"started": f"2026-12-16T10:0{seed}:00+00:00", "git_commit": "abc"}
+        (run / "provenance.json").write_text(json.dumps({"segments": [segment], "status": status}))
+    results = tmp_path / "results"
+    filed = subprocess.run([sys.executable, str(ROOT / "scripts" / "results.py"), *map(str, sorted((tmp_path / "runs").iterdir())),
+                            "--into", str(results)], capture_output=True, text=True, check=True).stdout
+    assert "seed0 (complete)" in filed and "seed1 (cut)" in filed
+    record = results / "push" / "push_drag" / "seed1"
+    assert sorted(p.name for p in record.iterdir()) == ["metrics.csv", "provenance.json", "train_config.yaml"]
+    assert json.loads((record / "provenance.json").read_text())["status"] == "cut"
+    out = run_plot(str(results), "--out", str(tmp_path / "curves.png")).stdout
+    assert "left out (cut)" in out and "| push_drag | 1 |" in out
+    assert "| push_drag | 0.80 | 1 of 1 |" in out
+    # Another run filed at the same place is refused: a record is never silently replaced.
+    other = tmp_path / "runs" / "s0" / "provenance.json"
+    other.write_text(other.read_text().replace("10:00", "11:00"))
+    refused = subprocess.run([sys.executable, str(ROOT / "scripts" / "results.py"), str(tmp_path / "runs" / "s0"),
+                              "--into", str(results)], capture_output=True, text=True)
+    assert refused.returncode != 0 and "holds the record of another run" in refused.stderr

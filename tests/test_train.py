@@ -117,6 +117,15 @@ def test_alternative_algorithms_learn_reach_like_ddpg(tmp_path, algo, epochs):
     assert cfg["algo"]["name"] == algo
 
 
+def test_the_same_seed_gives_the_same_run(tmp_path):
+    common = ["+exp=pick_and_place_human", "scale=tiny", "epochs=2", "demo.n_episodes=4", "demo.num_worlds=8"]
+    for name in ("a", "b"):
+        train(tmp_path, *common, f"hydra.run.dir={tmp_path / name}")
+    timing = {"wall_clock_s", "env_steps_per_s", "updates_per_s"}
+    a, b = ([{k: v for k, v in row.items() if k not in timing} for row in metrics(tmp_path / n)] for n in "ab")
+    assert a == b and float(a[-1]["loss_critic"]) > 0
+
+
 def test_resume_fills_keys_added_to_conf_since_the_run_was_saved(tmp_path):
     from omegaconf import OmegaConf
 
