@@ -33,7 +33,7 @@ from torchrl_demoaug.learner.factories import (
     make_simulation, make_train_env, validate,
 )
 from torchrl_demoaug.learner.loss import update, updates_actor
-from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger
+from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger, stop_rule_met
 from torchrl_demoaug.learner.provenance import RunProvenance
 from torchrl_demoaug.learner.replay import whole_episodes
 
@@ -69,19 +69,6 @@ def loss_means(losses: list) -> dict:
 
     return {"loss_actor": mean(("loss_actor",)), "loss_critic": mean(("loss_value", "loss_qvalue")),
             "mean_q": mean(("pred_value",))}
-
-
-def stop_rule_met(stop: DictConfig, rows: list[dict]) -> str | None:
-    """Why the run should stop now (``stop`` in conf/train.yaml), or None to go on.
-
-    ``rows``: the metrics so far (numbers, or their text when read back on resume).
-    """
-    if stop.max_env_steps is not None and rows and float(rows[-1]["env_steps"]) >= stop.max_env_steps:
-        return f"env-step budget {stop.max_env_steps} reached"
-    recent = [float(row["eval_success"]) for row in rows[-stop.consecutive :]]
-    if stop.success is not None and len(recent) == stop.consecutive and min(recent) >= stop.success:
-        return f"eval success >= {stop.success} on {stop.consecutive} evaluations in a row"
-    return None
 
 
 @hydra.main(config_path="../conf", config_name="train", version_base="1.3")

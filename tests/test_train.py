@@ -148,3 +148,19 @@ def test_networks_and_updates_run_on_a_gpu(tmp_path):
           "demo.num_worlds=8", "video_every=1", f"hydra.run.dir={run}")
     assert float(metrics(run)[0]["loss_critic"]) > 0
     assert (run / "videos" / "epoch_0000.mp4").is_file()
+
+
+def test_the_stop_rule_waits_for_consecutive_evaluations_or_the_budget():
+    from omegaconf import OmegaConf
+
+    from torchrl_demoaug.learner.metrics import stop_rule_met
+
+    stop = OmegaConf.create({"success": 0.8, "consecutive": 3, "max_env_steps": 1000})
+    rows = [{"eval_success": s, "env_steps": 100 * (k + 1)} for k, s in enumerate([0.9, 0.7, 0.8, 0.85])]
+    assert stop_rule_met(stop, rows) is None  # 0.7 breaks the run of three
+    rows.append({"eval_success": "0.95", "env_steps": "500"})  # as read back from the CSV on resume
+    assert "3 evaluations in a row" in stop_rule_met(stop, rows)
+    stop.success = None
+    assert stop_rule_met(stop, rows) is None
+    rows.append({"eval_success": 0.0, "env_steps": 1000})
+    assert "budget 1000" in stop_rule_met(stop, rows)

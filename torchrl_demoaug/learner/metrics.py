@@ -1,4 +1,5 @@
-"""Per-epoch metrics: a CSV file always, wandb (through torchrl's logger) when enabled.
+"""Per-epoch metrics: a CSV file always, wandb (through torchrl's logger) when enabled,
+and the rule that ends a run early on them.
 
 On resume the CSV is cut back to the checkpoint's epoch before anything is
 appended, so an epoch logged but not checkpointed before a crash is neither
@@ -52,3 +53,16 @@ def make_wandb_logger(cfg, run_dir: Path, run_id: str | None):
         id=run_id,
         resume="allow",
     )
+
+
+def stop_rule_met(stop, rows: list[dict]) -> str | None:
+    """Why the run should stop now (``stop`` in conf/train.yaml), or None to go on.
+
+    ``rows``: the metrics so far (numbers, or their text when read back on resume).
+    """
+    if stop.max_env_steps is not None and rows and float(rows[-1]["env_steps"]) >= stop.max_env_steps:
+        return f"env-step budget {stop.max_env_steps} reached"
+    recent = [float(row["eval_success"]) for row in rows[-stop.consecutive :]]
+    if stop.success is not None and len(recent) == stop.consecutive and min(recent) >= stop.success:
+        return f"eval success >= {stop.success} on {stop.consecutive} evaluations in a row"
+    return None
