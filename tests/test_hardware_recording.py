@@ -108,3 +108,26 @@ def test_the_collector_script_runs_episodes_on_the_mujoco_twin(tmp_path):
     for index in range(2):
         folder = run / "episodes" / f"episode_{index:04d}"
         assert (folder / "steps").is_dir() and (folder / "images").is_dir()
+
+
+def test_the_hardware_gripper_scale_follows_the_trained_run(tmp_path):
+    import importlib.util
+
+    from omegaconf import OmegaConf
+
+    spec = importlib.util.spec_from_file_location("collect_hardware", REPO / "scripts" / "collect_hardware.py")
+    script = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = script  # its dataclasses look their module up there
+    spec.loader.exec_module(script)
+    run = tmp_path / "run"
+    run.mkdir()
+    OmegaConf.save(OmegaConf.create({"env": {"task": "push", "gripper_action_scale": 0.3}}), run / "train_config.yaml")
+
+    def cfg(path, scale):
+        return OmegaConf.create({"policy": {"path": path}, "env": {"gripper_action_scale": scale}})
+
+    assert script.gripper_action_scale(cfg(str(run), None)) == 0.3
+    assert script.gripper_action_scale(cfg("policy.pt2", None)) == 1.0  # a bare module: panda-gym's unless told
+    assert script.gripper_action_scale(cfg("policy.pt2", 0.3)) == 0.3
+    with pytest.raises(ValueError, match="was trained with 0.3"):
+        script.gripper_action_scale(cfg(str(run), 1.0))
