@@ -64,3 +64,20 @@ def test_ddpg_updates_its_actor_every_update():
 def test_policy_delay_below_one_is_refused():
     with pytest.raises(ValueError, match="policy_delay must be >= 1"):
         updates_actor(0, 0)
+
+
+def test_q_filtered_cloning_pulls_the_actor_to_the_demo_actions_it_rates_higher():
+    cfg, agent, loss, optimizer = _learner("ddpg")
+    assert loss.bc_weight == 0.0
+    loss.bc_weight, loss.action_l2 = 50.0, 0.0
+    batch = agent.normalizer(_buffer(demo_share=1.0, batch_size=128).sample())
+    first = update_losses(loss, batch)
+    assert 0.0 < first["bc_accepted"] < 1.0  # an untrained critic prefers some demo actions, not all
+    for _ in range(30):
+        last = update_losses(loss, batch)
+        optimizer.zero_grad()
+        total_loss(last).backward()
+        optimizer.step()
+    assert last["bc_loss"] < 0.5 * first["bc_loss"]
+    loss.bc_weight = 0.0
+    assert "bc_loss" not in update_losses(loss, batch).keys()

@@ -25,7 +25,7 @@ from torchrl_demoaug.tasks import TASKS, Task, make_task
 # of a key an algorithm does not read is refused instead of silently ignored.
 SHARED_ALGO_KEYS = {"name", "gamma", "lr_actor", "lr_critic", "tau", "hidden", "norm_eps", "norm_clip"}
 ALGO_KEYS = {
-    "ddpg": {"action_l2", "clip_target", "noise_sigma", "random_action_share"},
+    "ddpg": {"action_l2", "clip_target", "noise_sigma", "random_action_share", "bc_weight"},
     "td3": {"policy_noise", "noise_clip", "policy_delay", "noise_sigma", "random_action_share"},
     "sac": {"alpha_init", "lr_alpha"},
 }
@@ -117,7 +117,7 @@ def make_loss(cfg: DictConfig, agent: Agent, env: EnvBase):
     algo = cfg.algo
     if algo.name == "ddpg":
         loss = DDPGHERLoss(agent.actor, agent.critic, gamma=algo.gamma, action_l2=algo.action_l2,
-                           clip_target=algo.clip_target)
+                           clip_target=algo.clip_target, bc_weight=algo.bc_weight)
         actor_params, critic_params = loss.actor_network_params, loss.value_network_params
     elif algo.name == "td3":
         loss = TD3Loss(agent.actor, agent.critic, action_spec=env.full_action_spec_unbatched["action"],

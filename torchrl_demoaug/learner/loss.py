@@ -24,11 +24,20 @@ class ClippedTD0Estimator(TD0Estimator):
 
 
 class DDPGHERLoss(DDPGLoss):
+    """``bc_weight > 0`` adds Nair et al.'s (2018) behaviour-cloning term with its Q-filter:
+    on demo rows (``from_demo``) where the critic rates the demo action above the
+    policy's, ``bc_weight * |pi(s) - a_demo|^2`` (summed over action dimensions,
+    averaged over the demo rows); the demonstration then teaches the actor directly,
+    not only through the critic."""
+
     def __init__(self, actor_network, value_network, *, gamma: float = 0.98, action_l2: float = 1.0,
-                 clip_target: bool = True):
+                 clip_target: bool = True, bc_weight: float = 0.0):
         super().__init__(actor_network, value_network, delay_actor=True, delay_value=True)
+        if bc_weight < 0:
+            raise ValueError(f"algo.bc_weight must be >= 0, got {bc_weight}")
         self.action_l2 = action_l2
         self.clip_target = clip_target
+        self.bc_weight = bc_weight
         self.make_value_estimator(ValueEstimators.TD0, gamma=gamma)
 
     def make_value_estimator(self, value_type: ValueEstimators = None, **hyperparams):
@@ -54,7 +63,24 @@ class DDPGHERLoss(DDPGLoss):
         q = td.get(self.tensor_keys.state_action_value).squeeze(-1)
         action = td.get(self.actor_network.out_keys[0])
         l2 = action.pow(2).mean()
-        return -q.mean() + self.action_l2 * l2, {"action_l2": l2.detach()}
+        loss, metadata = -q.mean() + self.action_l2 * l2, {"action_l2": l2.detach()}
+        if self.bc_weight > 0 and "from_demo" in tensordict.keys():
+            demo = tensordict.get("from_demo").reshape(-1)
+            if demo.any():
+                bc, accepted = self._filtered_cloning(tensordict[demo], action[demo], q[demo])
+                loss = loss + self.bc_weight * bc
+                metadata.update(bc_loss=bc.detach(), bc_accepted=accepted)
+        return loss, metadata
+
+    def _filtered_cloning(self, demo_rows: TensorDictBase, policy_action: torch.Tensor, policy_q: torch.Tensor):
+        """The Q-filtered cloning loss on demo rows, and the share of rows the filter let through."""
+        td = demo_rows.select(*self.value_network.in_keys, strict=False).detach()
+        with self._cached_detached_value_params.to_module(self.value_network, preserve_module_state=False):
+            demo_q = self.value_network(td).get(self.tensor_keys.state_action_value).squeeze(-1)
+        better = (demo_q > policy_q).detach()
+        demo_action = demo_rows.get(self.actor_network.out_keys[0])
+        bc = ((policy_action - demo_action).pow(2).sum(-1) * better).mean()
+        return bc, better.float().mean()
 
 
 def updates_actor(update_index: int, policy_delay: int = 1) -> bool:
