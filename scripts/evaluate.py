@@ -14,9 +14,9 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from torchrl_demoaug.envs import PandaEnv
 from torchrl_demoaug.learner.checkpoint import load_run_policy
 from torchrl_demoaug.learner.evaluation import evaluate, record_video
+from torchrl_demoaug.learner.factories import make_panda_env
 
 
 def main() -> None:
@@ -29,11 +29,12 @@ def main() -> None:
 
     policy, cfg, epoch = load_run_policy(args.run_dir)
     cfg = OmegaConf.create(cfg)
-    env = PandaEnv(cfg.env.task, num_worlds=args.episodes, seed=args.seed)
+    # The env as the run trained in it (its gripper action scale and start draws).
+    env = make_panda_env(cfg, args.episodes, args.seed)
     success = evaluate(env, policy)
     print(f"{cfg.env.task}: success {success:.3f} over {args.episodes} episodes (checkpoint of epoch {epoch})")
     if args.video:
-        print("video:", record_video(PandaEnv(cfg.env.task, num_worlds=1, seed=args.seed), policy, args.video))
+        print("video:", record_video(make_panda_env(cfg, 1, args.seed), policy, args.video))
     env.close()
 
 
