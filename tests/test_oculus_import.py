@@ -1,12 +1,23 @@
-"""The VR importer: the shipped recordings, the axis mapping and trims, round trips, malformed files."""
+"""The VR importer: the shipped recordings, the axis mapping and trims, round trips, malformed files, the automatic cut."""
 
 import hashlib
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from torchrl_demoaug.demos.format import DemoFormatError, load
-from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, SHIPPED_DIR, import_oculus, load_shipped, vr_to_sim
+from torchrl_demoaug.demos.oculus import (
+    SHIPPED_DEMOS,
+    SHIPPED_DIR,
+    auto_cut,
+    import_oculus,
+    load_shipped,
+    read_vr_frames,
+    vr_to_sim,
+)
+
+UNSEEN_DIR = Path(__file__).parent / "data" / "oculus_unseen"
 
 # The published recordings, byte for byte (demos/README.md).
 SHA256 = {
@@ -118,7 +129,7 @@ def test_empty_recording(tmp_path):
         ("test59.txt", "push", "pickup", "not a push recording"),  # a carry in the air is no push
         ("test57.txt", "pick_and_place", None, "not a pick_and_place recording"),
         ("test57.txt", "stack", None, "not a stack recording"),
-        ("test56.txt", "stack", None, "segment 'switch' at frame 340 is outside"),
+        ("test56.txt", "stack", None, "not a stack recording"),
     ],
 )
 def test_recording_of_another_task_is_refused(file_name, task, style, message):
@@ -126,10 +137,112 @@ def test_recording_of_another_task_is_refused(file_name, task, style, message):
         import_oculus(SHIPPED_DIR / file_name, task, style)
 
 
-def test_unknown_style_and_name():
+def test_authors_cut_of_another_recording_checks_its_segments():
+    with pytest.raises(DemoFormatError, match=r"test56\.txt: segment 'switch' at frame 340 is outside"):
+        import_oculus(SHIPPED_DIR / "test56.txt", "stack", cut="authors")
+
+
+def test_unknown_style_and_name(tmp_path):
     with pytest.raises(ValueError, match="no recording style"):
         import_oculus(SHIPPED_DIR / "test57.txt", "push", "juggle")
+    # The authors' cut of a new push recording needs its style (a shipped file has its own).
     with pytest.raises(ValueError, match="more than one recording style"):
-        import_oculus(SHIPPED_DIR / "test57.txt", "push")
+        import_oculus(write(tmp_path, shipped_lines()[:-1]), "push", cut="authors")
+    with pytest.raises(ValueError, match="cut must be"):
+        import_oculus(SHIPPED_DIR / "test57.txt", "push", cut="magic")
     with pytest.raises(ValueError, match="unknown shipped demo"):
         load_shipped("push")
+
+
+# -- the automatic cut ----------------------------------------------------------------------
+# Tolerances against the authors' frames. Segment markers: exact, +-2 frames allowed; they
+# are the same event (the width passing half open) the authors marked. Trim start:
+# +-20 frames (under 0.2 s of the ~90 Hz recording; the hand moves 0.2-0.5 cm a frame
+# there, so 20 frames are at most the last 4-10 cm of the approach, the range of
+# distances from the block at which the authors cut, 6-9 cm); stack's authors' trim is
+# frame 0 with 60 frames of hover before the descent, which the automatic cut drops
+# (its first frame within 9 cm of the block is 58), hence its own bound. Trim end: the
+# authors kept every recording to its last frame; the automatic cut may drop a
+# still tail, never more than 60 frames of it. z offset: within 1 cm, the
+# recordings' rounding.
+AUTHORS_TRIM_TOLERANCE = {"push_pickup": 20, "push_drag": 20, "pick_and_place": 20, "stack": 60}
+
+
+@pytest.mark.parametrize("name", sorted(SHIPPED_DEMOS))
+def test_auto_cut_lands_near_the_authors_frames(name):
+    recording = SHIPPED_DEMOS[name]
+    cut = auto_cut(recording.path, read_vr_frames(recording.path), recording.task)
+    n = len(read_vr_frames(recording.path))
+    assert cut.style == recording.style
+    assert abs(cut.trim_start - recording.trim_start) <= AUTHORS_TRIM_TOLERANCE[name], cut.reasons
+    assert n - 1 - 60 <= cut.trim_end <= n - 1, cut.reasons
+    assert cut.segment_frames.keys() == recording.segment_frames.keys()
+    for key, frame in recording.segment_frames.items():
+        assert abs(cut.segment_frames[key] - frame) <= 2, cut.reasons
+    assert abs(cut.z_offset - recording.z_offset) <= 0.01 + 1e-9, cut.reasons
+
+
+def test_auto_cut_is_the_default_for_a_new_file_and_is_recorded(tmp_path):
+    copy = write(tmp_path, shipped_lines("test59.txt")[:-1], "my_recording.txt")  # not the shipped bytes
+    demo = import_oculus(copy, "pick_and_place")
+    source = demo.source
+    assert source["cut"] == "auto" and source["overridden"] == []
+    assert source["segment_frames"] == {"z_start": 260} and demo.segments == {"z_start": 260 - source["trim_start"]}
+    assert demo.n_frames == source["trim_end"] - source["trim_start"] + 1
+    assert source["cut_events"]["grasp_0"] == 260 and "rest" in source["cut_events"]
+    # The shipped file itself keeps the authors' cut unless asked.
+    shipped = import_oculus(SHIPPED_DIR / "test59.txt", "pick_and_place")
+    assert shipped.source["cut"] == "authors" and shipped.source["trim_start"] == 205
+    assert import_oculus(SHIPPED_DIR / "test59.txt", "pick_and_place", cut="auto").source["cut"] == "auto"
+
+
+def test_explicit_values_override_the_auto_cut(tmp_path):
+    copy = write(tmp_path, shipped_lines("test69.txt")[:-1])
+    auto = import_oculus(copy, "stack")
+    demo = import_oculus(copy, "stack", trim_start=10, trim_end=800, z_offset=-0.02, segment_frames={"switch": 345})
+    s = demo.source
+    assert (s["trim_start"], s["trim_end"], s["z_offset"], s["segment_frames"]) == (10, 800, -0.02, {"switch": 345})
+    assert s["overridden"] == ["segment_frames", "trim_end", "trim_start", "z_offset"]
+    assert demo.n_frames == 791 and demo.segments == {"switch": 335}
+    (x, y, z), _ = raw_line("test69.txt", 10)
+    np.testing.assert_allclose(demo.waypoints[0, :3], [z, -x, y - 0.02])
+    partial = import_oculus(copy, "stack", trim_end=800)  # the rest stays automatic
+    assert partial.source["trim_start"] == auto.source["trim_start"] and partial.source["trim_end"] == 800
+
+
+def test_auto_cut_of_an_unseen_recording():
+    """test68 (the authors' other stack recording): both grasps, the release at the goal, the offset."""
+    demo = import_oculus(UNSEEN_DIR / "test68.txt", "stack")
+    s = demo.source
+    assert s["cut"] == "auto" and s["segment_frames"] == {"switch": 361} and s["z_offset"] == pytest.approx(-0.01)
+    assert s["cut_events"]["grasp_1"] == 577 and s["cut_events"]["release_1"] == 855
+    drag = import_oculus(UNSEEN_DIR / "test55.txt", "push")
+    assert drag.source["style"] == "drag" and drag.source["z_offset"] == pytest.approx(-0.02)
+
+
+def test_a_recording_that_never_grasps_names_what_is_missing(tmp_path):
+    lines = [line.rsplit("\t", 1)[0] + "\t0" for line in shipped_lines("test59.txt")]  # fingers never move
+    path = write(tmp_path, lines, "no_grasp.txt")
+    with pytest.raises(DemoFormatError, match=r"no_grasp\.txt: not a pick_and_place recording.*no grasp of block 0: the gripper never closes"):
+        import_oculus(path, "pick_and_place")
+    with pytest.raises(DemoFormatError, match=r"test76\.txt: not a stack recording.*no grasp of block 0"):
+        import_oculus(UNSEEN_DIR / "test76.txt", "stack")
+    with pytest.raises(DemoFormatError, match=r"test76\.txt: not a push recording.*never comes within 0\.03 m"):
+        import_oculus(UNSEEN_DIR / "test76.txt", "push")
+
+
+def test_a_recording_that_never_reaches_the_goal_names_it(tmp_path):
+    lines = shipped_lines("test59.txt")[:330]  # grasped and lifted, then stopped
+    with pytest.raises(DemoFormatError, match=r"short\.txt: not a pick_and_place recording.*block 0 never reaches its goal.*closest"):
+        import_oculus(write(tmp_path, lines, "short.txt"), "pick_and_place")
+
+
+def test_a_pick_and_place_cut_ends_before_a_release(tmp_path):
+    """Opening the hand at the goal would drop the block: the path must end holding it."""
+    lines = shipped_lines("test59.txt")
+    for k in range(560, len(lines)):
+        frame, position, _ = lines[k].split("\t")
+        lines[k] = f"{frame}\t{position}\t0.04"  # fully open from frame 560
+    demo = import_oculus(write(tmp_path, lines), "pick_and_place")
+    assert demo.source["cut_events"]["release_0"] == 560 and demo.source["trim_end"] == 559
+    assert demo.waypoints[-1, 3] < 0.04
