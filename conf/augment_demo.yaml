@@ -9,7 +9,7 @@ redraw_solved_starts: true
 demo:
   # A shipped recording (push_pickup, push_drag, pick_and_place, stack), a path to
   # a demonstration file (.jsonl, docs/DEMOS.md), or a path to a VR recording
-  # (.txt, imported with the cut of the shipped recording of this task and style).
+  # (.txt, imported with the automatic cut: scripts/import_recording.py shows it).
   # null: the task's default recording. (Override as demo.name=...: "demo" alone
   # is train.yaml's config group.)
   name: null
