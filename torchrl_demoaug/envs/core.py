@@ -8,11 +8,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
-from torchrl_demoaug.envs.layout import OBJECT_OBS_DIM, obs_dim, pack_block, pack_observation
+from torchrl_demoaug.envs.layout import BLOCK_EULER, BLOCK_POSITION, OBJECT_OBS_DIM, obs_dim, pack_block, pack_observation
 from torchrl_demoaug.robot import ACTION_DIM, EE_SITE, Panda
 from torchrl_demoaug.sim import BatchedWorlds, build_model
+from torchrl_demoaug.sim.mjcf import ROBOT_PREFIX
+from torchrl_demoaug.sim.randomization import Randomization, WorldDraw, draw
 from torchrl_demoaug.sim.rotations import quat_to_euler, rotate_by_quat
 from torchrl_demoaug.tasks import Task
 
@@ -43,7 +46,9 @@ class TaskSimulation:
     Every world has its own random stream (spawned from the seed), its own
     start and goal, and its own step counter: episodes have the task's fixed
     length and never end on success. ``gripper_action_scale`` scales what a
-    unit gripper action does (``robot.Panda``).
+    unit gripper action does (``robot.Panda``). ``randomization`` (a preset's name, a mapping
+    of ranges or a ``Randomization``; sim/randomization.py) randomises physics, action latency
+    and sensing per world and episode; ``"none"`` (the default) changes nothing.
     """
 
     def __init__(
@@ -53,8 +58,10 @@ class TaskSimulation:
         seed: int | None = None,
         num_threads: int | None = None,
         gripper_action_scale: float = 1.0,
+        randomization: Randomization | str | None = "none",
     ):
         self.task = task
+        self.randomization = Randomization.from_config(randomization)
         self.num_worlds = num_worlds
         model = build_model(task.objects, task.targets)
         self.model = model
@@ -73,13 +80,112 @@ class TaskSimulation:
         self.robot.neutral_qpos(self._template_qpos)
         self._template_ctrl = np.zeros(model.nu)
         self.robot.neutral_ctrl(self._template_ctrl)
+        self._setup_randomization()
         self.seed(seed)
         self.reset()  # every world holds a valid episode from the start
 
     def seed(self, seed: int | None) -> None:
         """Give each world its own stream, all derived from ``seed``."""
-        children = np.random.SeedSequence(seed).spawn(self.num_worlds)
+        root = np.random.SeedSequence(seed)
+        children = root.spawn(self.num_worlds)
         self.rngs = [np.random.default_rng(child) for child in children]
+        if not self.randomization.is_none:
+            # Streams of their own, so the task's start and goal draws are the same with and without
+            # randomisation: per world for the episode parameters, one for the per-step sensing noise.
+            self.randomization_rngs = [np.random.default_rng(child.spawn(1)[0]) for child in children]
+            self._sensing_rng = np.random.default_rng(root.spawn(1)[0])
+
+    # -- domain randomisation ---------------------------------------------------------
+    def _setup_randomization(self) -> None:
+        r, model, n = self.randomization, self.model, self.num_worlds
+        self.draws: list[WorldDraw | None] = [None] * n
+        if r.is_none:
+            return
+        if r.physics:
+            self.worlds.use_own_models()
+        self._table_geom = model.geom("table").id
+        self._cube_geoms = np.array([model.geom(f"{o.name}/geom").id for o in self.task.objects], dtype=int)
+        self._cube_bodies = np.array([model.body(f"{o.name}/cube").id for o in self.task.objects], dtype=int)
+        self._pad_geoms = np.array([model.geom(ROBOT_PREFIX + p).id for p in ("left_pad", "right_pad")])
+        arm = self.robot.arm_actuators
+        self._nominal = {
+            "table_pos": model.geom_pos[self._table_geom].copy(),
+            "table_friction": model.geom_friction[self._table_geom].copy(),
+            "cube_friction": model.geom_friction[self._cube_geoms].copy(),
+            "pad_friction": model.geom_friction[self._pad_geoms].copy(),
+            "cube_size": model.geom_size[self._cube_geoms].copy(),
+            "cube_rbound": model.geom_rbound[self._cube_geoms].copy(),
+            "cube_aabb": model.geom_aabb[self._cube_geoms].copy(),
+            "cube_mass": model.body_mass[self._cube_bodies].copy(),
+            "cube_inertia": model.body_inertia[self._cube_bodies].copy(),
+            "kp": model.actuator_gainprm[arm, 0].copy(),
+            "bias_kp": model.actuator_biasprm[arm, 1].copy(),
+            "bias_kv": model.actuator_biasprm[arm, 2].copy(),
+        }
+        self.action_latency = np.zeros(n, dtype=np.int64)
+        self._action_history = np.zeros((r.action_latency[1] + 1, n, ACTION_DIM))
+        self._obs_position_noise = np.zeros(n)
+        self._obs_angle_noise = np.zeros(n)
+        self._obs_dropout = np.zeros(n)
+        self._reported_blocks = np.zeros((n, len(self.task.objects), OBJECT_OBS_DIM))
+        self._fresh = np.ones(n, dtype=bool)
+
+    def _randomize_world(self, i: int, object_starts: np.ndarray) -> np.ndarray:
+        """Draw world ``i``'s parameters for a new episode and write them into its model; returns
+        the block starts moved onto the (randomised) table with the (randomised) cube size."""
+        r = self.randomization
+        d = draw(r, self.randomization_rngs[i], len(self.task.objects))
+        self.draws[i] = d
+        if r.physics:
+            m, nom = self.worlds.models[i], self._nominal
+            m.geom_friction[self._table_geom, 0] = d.cube_table_friction
+            m.geom_friction[self._cube_geoms, 0] = d.cube_table_friction
+            m.geom_friction[self._pad_geoms, 0] = d.finger_cube_friction
+            s = d.cube_size_scale
+            m.geom_size[self._cube_geoms] = nom["cube_size"] * s
+            m.geom_rbound[self._cube_geoms] = nom["cube_rbound"] * s
+            m.geom_aabb[self._cube_geoms] = nom["cube_aabb"] * s
+            mass = nom["cube_mass"] * d.cube_mass_scale
+            m.body_mass[self._cube_bodies] = mass
+            m.body_inertia[self._cube_bodies] = nom["cube_inertia"] * (d.cube_mass_scale * s**2)[:, None]
+            arm = self.robot.arm_actuators
+            m.actuator_gainprm[arm, 0] = nom["kp"] * d.actuator_gain_scale
+            m.actuator_biasprm[arm, 1] = nom["bias_kp"] * d.actuator_gain_scale
+            m.actuator_biasprm[arm, 2] = nom["bias_kv"] * d.actuator_damping_scale
+            m.geom_pos[self._table_geom] = nom["table_pos"] + (0.0, 0.0, d.table_height_offset)
+            if len(self._cube_bodies):
+                # Masses changed: refresh the derived constants (subtree masses, inverse weights).
+                mujoco.mj_setConst(m, self.worlds.datas[i])
+            object_starts = np.array(object_starts, dtype=np.float64)
+            object_starts[:, 2] = object_starts[:, 2] * s + d.table_height_offset
+        self.action_latency[i] = d.action_latency
+        self._action_history[:, i] = 0.0
+        self._obs_position_noise[i] = d.obs_position_noise
+        self._obs_angle_noise[i] = d.obs_angle_noise
+        self._obs_dropout[i] = d.obs_dropout
+        self._fresh[i] = True
+        return object_starts
+
+    def _delay(self, action: np.ndarray) -> np.ndarray:
+        """The actions that take effect now: world i's from ``action_latency[i]`` steps ago (zero
+        before its episode had that many)."""
+        history = self._action_history
+        history[1:] = history[:-1].copy()
+        history[0] = action
+        return history[self.action_latency, np.arange(self.num_worlds)]
+
+    def _sense(self, blocks: np.ndarray) -> np.ndarray:
+        """Observed blocks ``[N, n_obj, OBJECT_OBS_DIM]``: noisy positions and angles, dropped blocks held."""
+        rng, n, k = self._sensing_rng, self.num_worlds, blocks.shape[1]
+        noise = rng.standard_normal((n, k, 6))
+        blocks[..., BLOCK_POSITION] += noise[..., :3] * self._obs_position_noise[:, None, None]
+        euler = blocks[..., BLOCK_EULER] + noise[..., 3:] * self._obs_angle_noise[:, None, None]
+        blocks[..., BLOCK_EULER] = (euler + np.pi) % (2 * np.pi) - np.pi
+        dropped = (rng.random((n, k)) < self._obs_dropout[:, None]) & ~self._fresh[:, None]
+        blocks[dropped] = self._reported_blocks[dropped]
+        self._reported_blocks[:] = blocks
+        self._fresh[:] = False
+        return blocks
 
     # -- episodes ---------------------------------------------------------------
     def reset(self, mask: np.ndarray | None = None) -> Observation:
@@ -91,7 +197,10 @@ class TaskSimulation:
 
     def reset_world(self, i: int, object_starts: np.ndarray, goals: np.ndarray) -> None:
         """Start world ``i`` with the robot in its neutral pose, blocks at ``object_starts [n_obj, 3]``
-        and goals ``[n_targets, 3]``."""
+        and goals ``[n_targets, 3]``. With randomisation the world's parameters are drawn anew and
+        the blocks' heights follow the drawn table height and cube size."""
+        if not self.randomization.is_none:
+            object_starts = self._randomize_world(i, object_starts)
         qpos = self._template_qpos.copy()
         for k, adr in enumerate(self.obj_qpos_adr):
             qpos[adr : adr + 3] = object_starts[k]
@@ -115,6 +224,8 @@ class TaskSimulation:
                 f"({int(bad.any(axis=1).sum())} world(s) affected); no world was stepped"
             )
         action = np.clip(action, -1.0, 1.0)
+        if not self.randomization.is_none and self.randomization.latency:
+            action = self._delay(action)
         w = self.worlds
         self._ctrl[:] = self._template_ctrl
         self.robot.control(action, w.qpos, w.site_pos, w.site_mat, w.site_jac, self._ctrl)
@@ -146,6 +257,8 @@ class TaskSimulation:
             # MuJoCo's free-joint angular velocity is in the body frame; report it in the world frame.
             ang_world = rotate_by_quat(quat, w.qvel[:, va + 3 : va + 6])
             blocks[:, k] = pack_block(positions[:, k], quat_to_euler(quat), w.qvel[:, va : va + 3], ang_world)
+        if self.randomization.sensing and blocks.shape[1]:
+            blocks = self._sense(blocks)
         observation = pack_observation(
             w.site_pos, robot.ee_velocity(w.site_jac, w.qvel), robot.gripper_width(w.qpos), blocks
         )

@@ -9,6 +9,7 @@ everything above this layer is vectorised over worlds.
 
 from __future__ import annotations
 
+import copy
 import os
 from concurrent.futures import ThreadPoolExecutor
 
@@ -39,6 +40,8 @@ class BatchedWorlds:
         if num_worlds < 1:
             raise ValueError(f"num_worlds must be >= 1, got {num_worlds}")
         self.model = model
+        # World i steps models[i]: all the one shared model unless use_own_models() gave each its copy.
+        self.models = [model] * num_worlds
         self.num_worlds = num_worlds
         self.n_substeps = n_substeps
         self.datas = [mujoco.MjData(model) for _ in range(num_worlds)]
@@ -60,6 +63,12 @@ class BatchedWorlds:
         self._ctrl = np.zeros((n, model.nu))
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
 
+    def use_own_models(self) -> None:
+        """Give every world a copy of the model of its own, so per-world physics parameters
+        (domain randomisation) can be written into ``models[i]``."""
+        if all(m is self.model for m in self.models):
+            self.models = [copy.copy(self.model) for _ in range(self.num_worlds)]
+
     # -- stepping -------------------------------------------------------------
     def step(self, ctrl: np.ndarray) -> np.ndarray:
         """Apply ``ctrl [N, nu]`` for one control step. Returns the mask of worlds
@@ -77,11 +86,11 @@ class BatchedWorlds:
                 future.result()
 
     def _step_chunk(self, indices: range) -> None:
-        model, nstep = self.model, self.n_substeps
+        models, nstep = self.models, self.n_substeps
         for i in indices:
             data = self.datas[i]
             data.ctrl[:] = self._ctrl[i]
-            mujoco.mj_step(model, data, nstep)
+            mujoco.mj_step(models[i], data, nstep)
             # On a bad position, velocity or acceleration MuJoCo warns and resets the world.
             warnings = data.warning
             self.unstable[i] = warnings[_BADQACC].number + warnings[_BADQVEL].number + warnings[_BADQPOS].number > 0
@@ -90,7 +99,7 @@ class BatchedWorlds:
     def _gather(self, i: int) -> None:
         # mj_step leaves derived quantities one substep stale; recompute the
         # cheap position-dependent ones so observations match qpos exactly.
-        model, data = self.model, self.datas[i]
+        model, data = self.models[i], self.datas[i]
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
         mujoco.mj_jacSite(model, data, self.site_jac[i, :3], self.site_jac[i, 3:], self._site_id)
@@ -102,7 +111,7 @@ class BatchedWorlds:
     # -- state ------------------------------------------------------------------
     def set_state(self, i: int, qpos: np.ndarray, ctrl: np.ndarray, mocap_pos: np.ndarray | None = None) -> None:
         """Start world ``i`` afresh at rest in configuration ``qpos``."""
-        model, data = self.model, self.datas[i]
+        model, data = self.models[i], self.datas[i]
         mujoco.mj_resetData(model, data)  # also clears warnings and warm starts: resets are reproducible
         data.qpos[:] = qpos
         data.ctrl[:] = ctrl
@@ -114,7 +123,8 @@ class BatchedWorlds:
 
     # -- rendering ----------------------------------------------------------------
     def render(self, i: int = 0, camera: str = "front", width: int = 480, height: int = 360) -> np.ndarray:
-        """RGB frame ``[height, width, 3]`` (uint8) of world ``i`` from ``camera``."""
+        """RGB frame ``[height, width, 3]`` (uint8) of world ``i`` from ``camera`` (drawn with the
+        shared model's geometry: a randomised cube size or table height does not show)."""
         renderer = self._renderers.get((width, height))
         if renderer is None:
             renderer = mujoco.Renderer(self.model, height=height, width=width)
