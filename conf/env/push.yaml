@@ -5,3 +5,6 @@ task: push
 gripper_action_scale: 0.3
 # The paper code draws a new start while the block already lies on its goal (no free successes).
 redraw_solved_starts: true
+# Domain randomisation (sim/randomization.py, docs/ENVIRONMENTS.md): none, light, paper_hardware,
+# or a mapping of ranges, e.g. env.randomization='{preset: light, action_latency: [0, 2]}'.
+randomization: none

@@ -3,3 +3,6 @@ task: reach
 # Not a paper task: panda-gym's semantics (a unit gripper action moves the width target 0.2 m; no redraws).
 gripper_action_scale: 1.0
 redraw_solved_starts: false
+# Domain randomisation (sim/randomization.py, docs/ENVIRONMENTS.md): none, light, paper_hardware,
+# or a mapping of ranges, e.g. env.randomization='{preset: light, action_latency: [0, 2]}'.
+randomization: none

@@ -12,6 +12,9 @@ tensordicts have batch size ``[N]``. Keys:
 - ``reward`` [N, 1]: 0 on success, -1 otherwise; ``done`` = ``truncated`` at the
   task's fixed episode length; ``terminated`` is always False
 - ``pixels`` [N, H, W, 3] (uint8) when ``from_pixels=True`` (every world is rendered)
+
+``randomization`` (a preset's name: none, light, paper_hardware; or a mapping of ranges)
+randomises physics, action latency and sensing per world and episode (sim/randomization.py).
 """
 
 from __future__ import annotations
@@ -38,10 +41,16 @@ class PandaEnv(EnvBase):
         pixels_shape: tuple[int, int] = (240, 320),
         num_threads: int | None = None,
         gripper_action_scale: float = 1.0,
+        randomization="none",
     ):
         task = make_task(task) if isinstance(task, str) else task
         self.sim = TaskSimulation(
-            task, num_worlds=num_worlds, seed=seed, num_threads=num_threads, gripper_action_scale=gripper_action_scale
+            task,
+            num_worlds=num_worlds,
+            seed=seed,
+            num_threads=num_threads,
+            gripper_action_scale=gripper_action_scale,
+            randomization=randomization,
         )
         super().__init__(batch_size=torch.Size([num_worlds]), device=device)
         self.task = task

@@ -6,7 +6,7 @@ import functools
 
 import numpy as np
 import torch
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 from torchrl.collectors import Collector
 from torchrl.envs import EnvBase
 from torchrl.objectives import SACLoss, SoftUpdate, TD3Loss, ValueEstimators
@@ -19,6 +19,7 @@ from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration
 from torchrl_demoaug.learner.loss import DDPGHERLoss
 from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv
 from torchrl_demoaug.learner.replay import make_replay_buffer
+from torchrl_demoaug.sim.randomization import Randomization
 from torchrl_demoaug.tasks import TASKS, Task, make_task
 
 # The keys of each conf/algo/<name>.yaml beside those of conf/algo/_shared.yaml: an override
@@ -66,6 +67,7 @@ def validate(cfg: DictConfig) -> None:
         raise ValueError(f"buffer.normalizer_goals={cfg.buffer.normalizer_goals!r}: use relabelled or collected")
     if cfg.collector.backend not in ("direct", "process", "ray"):
         raise ValueError(f"collector.backend={cfg.collector.backend!r}: use direct, process or ray")
+    randomization_of(cfg)  # an unknown preset or a bad range fails here, naming it
     if cfg.scale.num_worlds < 1 or cfg.scale.cycles_per_epoch < 1:
         raise ValueError("scale.num_worlds and scale.cycles_per_epoch must be >= 1")
 
@@ -74,13 +76,36 @@ def make_task_of(cfg: DictConfig) -> Task:
     return make_task(cfg.env.task, redraw_solved_starts=cfg.env.redraw_solved_starts)
 
 
-def make_simulation(cfg: DictConfig, num_worlds: int, seed: int) -> TaskSimulation:
-    """The task's simulation as conf/env sets it up: demo generation uses the training env's own physics and actions."""
-    return TaskSimulation(make_task_of(cfg), num_worlds, seed, gripper_action_scale=cfg.env.gripper_action_scale)
+def randomization_of(cfg: DictConfig) -> Randomization:
+    """``cfg.env.randomization``: a preset's name (none, light, paper_hardware) or a mapping of ranges
+    (optionally with a ``preset`` key); configs from before the option count as none."""
+    value = cfg.env.get("randomization", "none")
+    if isinstance(value, DictConfig):
+        value = OmegaConf.to_container(value, resolve=True)
+    return Randomization.from_config(value)
 
 
-def make_panda_env(cfg: DictConfig, num_worlds: int, seed: int) -> PandaEnv:
-    return PandaEnv(make_task_of(cfg), num_worlds=num_worlds, seed=seed, gripper_action_scale=cfg.env.gripper_action_scale)
+def make_simulation(cfg: DictConfig, num_worlds: int, seed: int, randomization=None) -> TaskSimulation:
+    """The task's simulation as conf/env sets it up: demo generation uses the training env's own
+    actions, and its nominal physics unless ``randomization`` is given."""
+    return TaskSimulation(
+        make_task_of(cfg),
+        num_worlds,
+        seed,
+        gripper_action_scale=cfg.env.gripper_action_scale,
+        randomization=randomization if randomization is not None else "none",
+    )
+
+
+def make_panda_env(cfg: DictConfig, num_worlds: int, seed: int, randomization=None) -> PandaEnv:
+    """The env as conf/env sets it up, randomised as ``cfg.env.randomization`` says (or ``randomization``)."""
+    return PandaEnv(
+        make_task_of(cfg),
+        num_worlds=num_worlds,
+        seed=seed,
+        gripper_action_scale=cfg.env.gripper_action_scale,
+        randomization=randomization if randomization is not None else randomization_of(cfg),
+    )
 
 
 def make_train_env(cfg: DictConfig, num_worlds: int | None = None, worker: int = 0) -> EnvBase:

@@ -1,0 +1,147 @@
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from torchrl_demoaug.envs import PandaEnv, TaskSimulation
+from torchrl_demoaug.envs.layout import block_entries, block_position
+from torchrl_demoaug.learner.factories import randomization_of
+from torchrl_demoaug.robot import EE_STEP
+from torchrl_demoaug.sim.randomization import PRESETS, Randomization, preset
+from torchrl_demoaug.tasks import make_task
+
+
+def rollout(sim, steps, seed=1):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(steps):
+        out.append(sim.step(rng.uniform(-1, 1, (sim.num_worlds, 4))).obs.observation)
+    return np.stack(out)
+
+
+@pytest.mark.parametrize("task", ["push", "stack"])
+def test_none_is_bit_identical_to_a_plain_sim(task):
+    plain = TaskSimulation(make_task(task), 3, seed=0)
+    none = TaskSimulation(make_task(task), 3, seed=0, randomization="none")
+    assert all(m is none.model for m in none.worlds.models)
+    assert np.array_equal(rollout(plain, 20), rollout(none, 20))
+
+
+def test_draws_are_reproducible_and_differ_between_worlds():
+    a = TaskSimulation(make_task("push"), 4, seed=7, randomization="paper_hardware")
+    b = TaskSimulation(make_task("push"), 4, seed=7, randomization="paper_hardware")
+    c = TaskSimulation(make_task("push"), 4, seed=8, randomization="paper_hardware")
+    frictions = [d.cube_table_friction for d in a.draws]
+    assert frictions == [d.cube_table_friction for d in b.draws]
+    assert frictions != [d.cube_table_friction for d in c.draws]
+    assert len(set(frictions)) == 4
+    assert np.array_equal(rollout(a, 10), rollout(b, 10))
+    # The task's starts and goals do not depend on the randomisation.
+    plain = TaskSimulation(make_task("push"), 4, seed=7)
+    assert np.array_equal(plain.goals, a.goals)
+    # A new episode draws anew.
+    first = a.draws[0].cube_table_friction
+    a.reset(np.array([True, False, False, False]))
+    assert a.draws[0].cube_table_friction != first and a.draws[1].cube_table_friction == frictions[1]
+
+
+def test_physical_parameters_land_in_each_worlds_model():
+    sim = TaskSimulation(make_task("stack"), 3, seed=0, randomization="paper_hardware")
+    nominal = sim.model
+    table, cubes = nominal.geom("table").id, [nominal.geom(f"{o.name}/geom").id for o in sim.task.objects]
+    pad = nominal.geom("panda/left_pad").id
+    bodies = [nominal.body(f"{o.name}/cube").id for o in sim.task.objects]
+    arm = sim.robot.arm_actuators
+    for k, (m, d) in enumerate(zip(sim.worlds.models, sim.draws)):
+        assert m is not nominal
+        assert m.geom_friction[table, 0] == d.cube_table_friction
+        assert all(m.geom_friction[g, 0] == d.cube_table_friction for g in cubes)
+        assert m.geom_friction[pad, 0] == d.finger_cube_friction
+        np.testing.assert_allclose(m.body_mass[bodies], nominal.body_mass[bodies] * d.cube_mass_scale)
+        np.testing.assert_allclose(m.geom_size[cubes], nominal.geom_size[cubes] * d.cube_size_scale)
+        np.testing.assert_allclose(m.actuator_gainprm[arm, 0], nominal.actuator_gainprm[arm, 0] * d.actuator_gain_scale)
+        np.testing.assert_allclose(m.actuator_biasprm[arm, 1], -m.actuator_gainprm[arm, 0])
+        np.testing.assert_allclose(m.actuator_biasprm[arm, 2], nominal.actuator_biasprm[arm, 2] * d.actuator_damping_scale)
+        assert m.geom_pos[table, 2] == pytest.approx(nominal.geom_pos[table, 2] + d.table_height_offset)
+        # The blocks start resting on the moved table with their drawn size.
+        z = sim.worlds.qpos[k, sim.obj_qpos_adr[0] + 2]
+        assert z == pytest.approx(0.02 * d.cube_size_scale + d.table_height_offset)
+    assert sim.worlds.models[0].geom_friction[table, 0] != sim.worlds.models[1].geom_friction[table, 0]
+    # Physics draws change the dynamics, and the worlds stay stable.
+    result = sim.step(np.tile([0.0, 0.0, -1.0, 0.0], (3, 1)))
+    assert not result.unstable.any()
+
+
+@pytest.mark.parametrize("latency", [1, 2])
+def test_latency_delays_the_actions_effect(latency):
+    r = Randomization(action_latency=(latency, latency))
+    plain = TaskSimulation(make_task("reach"), 1, seed=0)
+    late = TaskSimulation(make_task("reach"), 1, seed=0, randomization=r)
+    up = np.array([[0.0, 0.0, 1.0, 0.0]])
+    z0 = plain.worlds.site_pos[0, 2]
+    plain_z = [plain.step(up).obs.observation[0, 2] for _ in range(6)]
+    late_z = [late.step(up).obs.observation[0, 2] for _ in range(6)]
+    # Nothing moves (beyond the hold's drift) for `latency` steps; then the same motion, shifted.
+    for t in range(latency):
+        assert abs(late_z[t] - z0) < 0.1 * EE_STEP
+    np.testing.assert_allclose(late_z[latency:], plain_z[: 6 - latency], atol=2e-3)
+
+
+def test_observation_noise_and_dropout_touch_only_the_observed_blocks():
+    r = Randomization(obs_position_noise=(0.002, 0.002), obs_dropout=(0.5, 0.5))
+    plain = TaskSimulation(make_task("push"), 8, seed=0)
+    noisy = TaskSimulation(make_task("push"), 8, seed=0, randomization=r)
+    zero = np.zeros((8, 4))
+    a, b = plain.step(zero), noisy.step(zero)
+    np.testing.assert_array_equal(a.obs.achieved_goal, b.obs.achieved_goal)  # reward and success stay true
+    np.testing.assert_array_equal(a.obs.observation[:, :7], b.obs.observation[:, :7])
+    error = b.obs.observation[:, block_position(0)] - a.obs.observation[:, block_position(0)]
+    assert 0 < np.abs(error).max() < 0.02
+    before = b.obs.observation[:, block_entries(0)]
+    after = noisy.step(zero).obs.observation[:, block_entries(0)]
+    held = (before == after).all(axis=1)
+    assert 0 < held.sum() < 8  # some blocks dropped (their last report held), others seen anew
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"cube_table_friction": (-0.1, 0.5)}, "cube_table_friction"),
+        ({"finger_cube_friction": (1.2, 0.8)}, "finger_cube_friction"),
+        ({"cube_mass_scale": (0.0, 1.0)}, "cube_mass_scale"),
+        ({"action_latency": (0, 1.5)}, "action_latency"),
+        ({"obs_dropout": (0.0, 1.0)}, "obs_dropout"),
+        ({"obs_position_noise": (float("nan"), 0.0)}, "obs_position_noise"),
+    ],
+)
+def test_bad_ranges_are_refused_naming_the_field(kwargs, field):
+    with pytest.raises(ValueError, match=f"Randomization.{field}="):
+        Randomization(**kwargs)
+
+
+def test_min_above_max_says_so():
+    with pytest.raises(ValueError, match=r"cube_mass_scale=.*min 1.2 > max 0.8"):
+        Randomization.from_config({"cube_mass_scale": [1.2, 0.8]})
+
+
+def test_unknown_preset_lists_the_known_ones():
+    with pytest.raises(ValueError, match="known presets: none, light, paper_hardware"):
+        preset("heavy")
+    with pytest.raises(ValueError, match="unknown randomisation factor"):
+        Randomization.from_config({"friction": [0, 1]})
+
+
+def test_config_values():
+    assert preset("paper-hardware") is PRESETS["paper_hardware"]
+    cfg = OmegaConf.create({"env": {"randomization": {"preset": "light", "action_latency": [2, 2]}}})
+    r = randomization_of(cfg)
+    assert r.action_latency == (2, 2) and r.cube_mass_scale == PRESETS["light"].cube_mass_scale
+    assert randomization_of(OmegaConf.create({"env": {"task": "push"}})).is_none
+    assert PRESETS["light"].only("action_latency").active_factors() == ["action_latency"]
+
+
+def test_panda_env_takes_the_option():
+    env = PandaEnv("push", num_worlds=2, seed=0, randomization="light")
+    td = env.rollout(3)
+    assert td.batch_size == (2, 3)
+    assert env.sim.randomization == PRESETS["light"]
+    env.close()
