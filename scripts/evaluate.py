@@ -5,6 +5,13 @@
 Loads the run's last checkpoint (networks and normaliser) and its config,
 runs the deterministic policy in fresh episodes (a seed apart from training's)
 and prints the share that end in success.
+
+Robustness: ``--perturb`` evaluates it over a grid of perturbed physics and
+sensing (learner/robustness.py): rows nominal, each randomised factor alone and
+all combined; one column per perturbation (a preset of sim/randomization.py or
+a JSON mapping of ranges). It prints the table and writes a heat map:
+
+    python scripts/evaluate.py runs/push/<run> --perturb light paper_hardware --figure robustness.png
 """
 
 from __future__ import annotations
@@ -25,7 +32,14 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=123)
     parser.add_argument("--video", type=Path, default=None, help="write an mp4 of one episode here")
+    parser.add_argument("--perturb", nargs="+", default=None, metavar="SPEC",
+                        help="robustness grid: presets (light, paper_hardware) or JSON mappings of ranges")
+    parser.add_argument("--figure", type=Path, default=None,
+                        help="heat map of the --perturb grid (default: <run_dir>/robustness.png)")
     args = parser.parse_args()
+    if args.perturb:
+        robustness(args)
+        return
 
     policy, cfg, epoch = load_run_policy(args.run_dir)
     cfg = OmegaConf.create(cfg)
@@ -36,6 +50,29 @@ def main() -> None:
     if args.video:
         print("video:", record_video(make_panda_env(cfg, 1, args.seed), policy, args.video))
     env.close()
+
+
+def robustness(args) -> None:
+    from torchrl_demoaug.learner.evaluation import evaluate as success_in
+    from torchrl_demoaug.learner.robustness import evaluate_grid, heat_map, markdown_table, parse_perturbation
+
+    columns = dict(parse_perturbation(spec) for spec in args.perturb)  # a bad spec fails before any work
+    policy, cfg, epoch = load_run_policy(args.run_dir)
+    cfg = OmegaConf.create(cfg)
+
+    def success_of(randomization) -> float:
+        env = make_panda_env(cfg, args.episodes, args.seed, randomization=randomization)
+        try:
+            return success_in(env, policy)
+        finally:
+            env.close()
+
+    rows, table = evaluate_grid(columns, success_of)
+    print(f"{cfg.env.task}: success over {args.episodes} episodes (seed {args.seed}, checkpoint of epoch {epoch})\n")
+    print(markdown_table(rows, list(columns), table))
+    figure = heat_map(rows, list(columns), table, args.figure or args.run_dir / "robustness.png",
+                      title=f"{cfg.env.task}: success under perturbation")
+    print("\nheat map:", figure)
 
 
 if __name__ == "__main__":

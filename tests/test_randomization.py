@@ -145,3 +145,27 @@ def test_panda_env_takes_the_option():
     assert td.batch_size == (2, 3)
     assert env.sim.randomization == PRESETS["light"]
     env.close()
+
+
+def test_robustness_grid_rows_each_factor_alone_and_combined(tmp_path):
+    from torchrl_demoaug.learner.robustness import COMBINED, NOMINAL, evaluate_grid, heat_map, parse_perturbation
+
+    columns = dict(parse_perturbation(s) for s in ["light", '{"action_latency": [1, 2]}'])
+    seen = []
+
+    def success_of(r):
+        seen.append(r)
+        return 1.0 - 0.1 * len(r.active_factors())
+
+    rows, table = evaluate_grid(columns, success_of)
+    assert rows[0] == NOMINAL and rows[-1] == COMBINED and "action_latency" in rows
+    assert len(rows) == 2 + len(PRESETS["light"].active_factors())
+    assert table[0].tolist() == [1.0, 1.0]  # nominal, evaluated once
+    assert sum(r.is_none for r in seen) == 1
+    lat = rows.index("action_latency")
+    assert table[lat].tolist() == [0.9, 0.9]
+    assert np.isnan(table[rows.index("obs_dropout"), 1])  # the second column leaves dropout alone
+    assert table[-1, 0] == pytest.approx(1.0 - 0.1 * (len(rows) - 2))
+    assert heat_map(rows, list(columns), table, tmp_path / "h.png").stat().st_size > 0
+    with pytest.raises(ValueError, match="known presets"):
+        parse_perturbation("medium")
