@@ -11,7 +11,8 @@ sensing (learner/robustness.py): rows nominal, each randomised factor alone and
 all combined; one column per perturbation (a preset of sim/randomization.py or
 a JSON mapping of ranges). It prints the table and writes a heat map:
 
-    python scripts/evaluate.py runs/push/<run> --perturb light paper_hardware --figure robustness.png
+    python scripts/evaluate.py runs/push/<run> --perturb light paper_hardware \
+        'late={"action_latency": [2, 2]}' --figure robustness.png
 """
 
 from __future__ import annotations
@@ -33,7 +34,8 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=123)
     parser.add_argument("--video", type=Path, default=None, help="write an mp4 of one episode here")
     parser.add_argument("--perturb", nargs="+", default=None, metavar="SPEC",
-                        help="robustness grid: presets (light, paper_hardware) or JSON mappings of ranges")
+                        help="robustness grid columns: presets (light, paper_hardware) or JSON mappings of ranges, "
+                        "optionally named NAME=SPEC")
     parser.add_argument("--figure", type=Path, default=None,
                         help="heat map of the --perturb grid (default: <run_dir>/robustness.png)")
     args = parser.parse_args()
@@ -56,7 +58,7 @@ def robustness(args) -> None:
     from torchrl_demoaug.learner.evaluation import evaluate as success_in
     from torchrl_demoaug.learner.robustness import evaluate_grid, heat_map, markdown_table, parse_perturbation
 
-    columns = dict(parse_perturbation(spec) for spec in args.perturb)  # a bad spec fails before any work
+    columns = dict(parse_perturbation(spec, k) for k, spec in enumerate(args.perturb))  # a bad spec fails before any work
     policy, cfg, epoch = load_run_policy(args.run_dir)
     cfg = OmegaConf.create(cfg)
 

@@ -150,7 +150,7 @@ def test_panda_env_takes_the_option():
 def test_robustness_grid_rows_each_factor_alone_and_combined(tmp_path):
     from torchrl_demoaug.learner.robustness import COMBINED, NOMINAL, evaluate_grid, heat_map, parse_perturbation
 
-    columns = dict(parse_perturbation(s) for s in ["light", '{"action_latency": [1, 2]}'])
+    columns = dict(parse_perturbation(s) for s in ["light", 'late={"action_latency": [1, 2]}'])
     seen = []
 
     def success_of(r):
@@ -158,6 +158,8 @@ def test_robustness_grid_rows_each_factor_alone_and_combined(tmp_path):
         return 1.0 - 0.1 * len(r.active_factors())
 
     rows, table = evaluate_grid(columns, success_of)
+    assert list(columns) == ["light", "late"]
+    assert parse_perturbation('{"obs_dropout": [0, 0.1]}', 3)[0] == "custom3"
     assert rows[0] == NOMINAL and rows[-1] == COMBINED and "action_latency" in rows
     assert len(rows) == 2 + len(PRESETS["light"].active_factors())
     assert table[0].tolist() == [1.0, 1.0]  # nominal, evaluated once

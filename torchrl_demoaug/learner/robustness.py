@@ -20,13 +20,21 @@ from torchrl_demoaug.sim.randomization import FACTORS, Randomization
 NOMINAL, COMBINED = "nominal", "all combined"
 
 
-def parse_perturbation(spec: str) -> tuple[str, Randomization]:
+def parse_perturbation(spec: str, index: int = 0) -> tuple[str, Randomization]:
     """``light`` / ``paper_hardware`` (a preset) or a JSON mapping of ranges
-    (``'{"preset": "light", "action_latency": [0, 2]}'``): its column name and ranges."""
+    (``'{"preset": "light", "action_latency": [0, 2]}'``), optionally named ``NAME=SPEC``:
+    its column name (a mapping without a name is ``custom<index>``) and ranges."""
     spec = spec.strip()
+    name = None
+    if not spec.startswith("{") and "=" in spec:
+        name, spec = (part.strip() for part in spec.split("=", 1))
     if spec.startswith("{"):
-        return spec, Randomization.from_config(json.loads(spec))
-    return spec, Randomization.from_config(spec)
+        try:
+            mapping = json.loads(spec)
+        except json.JSONDecodeError as error:
+            raise ValueError(f"perturbation {spec!r} is not valid JSON: {error}") from error
+        return name or f"custom{index}", Randomization.from_config(mapping)
+    return name or spec, Randomization.from_config(spec)
 
 
 def grid_rows(columns: dict[str, Randomization]) -> list[str]:
@@ -76,13 +84,14 @@ def heat_map(rows: list[str], columns: list[str], table: np.ndarray, path: Path,
 
     fig, ax = plt.subplots(figsize=(2.0 + 1.6 * len(columns), 1.0 + 0.45 * len(rows)))
     image = ax.imshow(np.ma.masked_invalid(table), cmap="viridis", vmin=0.0, vmax=1.0, aspect="auto")
-    ax.set_xticks(range(len(columns)), labels=columns)
+    long = max(map(len, columns)) > 12
+    ax.set_xticks(range(len(columns)), labels=columns, rotation=20 if long else 0, ha="right" if long else "center")
     ax.set_yticks(range(len(rows)), labels=rows)
     for i in range(len(rows)):
         for j in range(len(columns)):
             v = table[i, j]
             text = "-" if np.isnan(v) else f"{v:.2f}"
-            ax.text(j, i, text, ha="center", va="center", color="white" if np.isnan(v) or v < 0.6 else "black")
+            ax.text(j, i, text, ha="center", va="center", color="0.5" if np.isnan(v) else "white" if v < 0.6 else "black")
     fig.colorbar(image, ax=ax, label="success")
     if title:
         ax.set_title(title)
