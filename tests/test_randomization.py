@@ -171,3 +171,15 @@ def test_robustness_grid_rows_each_factor_alone_and_combined(tmp_path):
     assert heat_map(rows, list(columns), table, tmp_path / "h.png").stat().st_size > 0
     with pytest.raises(ValueError, match="known presets"):
         parse_perturbation("medium")
+
+
+def test_gymnasium_env_takes_the_option():
+    import gymnasium as gym
+
+    import torchrl_demoaug  # noqa: F401  (registers the ids)
+
+    env = gym.make("torchrl_demoaug/PandaPush-v0", randomization="paper_hardware")
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    assert env.unwrapped.sim.draws[0] is not None
+    env.close()

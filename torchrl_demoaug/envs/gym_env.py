@@ -26,9 +26,10 @@ GYM_IDS = {
 class PandaGoalEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
 
-    def __init__(self, task: str = "push", render_mode: str | None = None, camera: str = "front"):
+    def __init__(self, task: str = "push", render_mode: str | None = None, camera: str = "front", randomization="none"):
         self.task = make_task(task)
-        self.sim = TaskSimulation(self.task, num_worlds=1)
+        # randomization: as PandaEnv's (sim/randomization.py); gym.make(id, randomization="light").
+        self.sim = TaskSimulation(self.task, num_worlds=1, randomization=randomization)
         self.render_mode = render_mode
         self.camera = camera
         box = lambda n: spaces.Box(-np.inf, np.inf, shape=(n,), dtype=np.float32)  # noqa: E731
