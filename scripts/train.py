@@ -53,7 +53,8 @@ def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool]:
     saved = OmegaConf.load(run_dir / "train_config.yaml")
     # Plain key=value overrides still apply on resume (e.g. epochs=300 to train longer).
     overrides = [o for o in hydra.core.hydra_config.HydraConfig.get().overrides.task if not o.startswith(("resume=", "+", "~"))]
-    unknown = [o for o in overrides if OmegaConf.select(saved, o.split("=", 1)[0]) is None]
+    absent = object()  # a key saved as null (e.g. stop.success) is known: only missing keys are refused
+    unknown = [o for o in overrides if OmegaConf.select(saved, o.split("=", 1)[0], default=absent) is absent]
     if unknown:
         raise ValueError(f"on resume only plain overrides of existing keys apply; not: {', '.join(unknown)}")
     # Keys added to conf/ since the run was saved take their defaults; everything the run saved wins.
