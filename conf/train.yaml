@@ -14,7 +14,9 @@ name: ${env.task}_${demo.source}   # label of the experiment in logs and plots (
 seed: 0
 epochs: 50
 device: cpu          # cuda: networks and updates on the GPU; the MuJoCo worlds stay on the CPU
-torch_threads: 1      # intra-op threads; more fight the physics thread pool on small machines
+torch_threads: 1      # intra-op threads of the updates (collection always uses 1: more spin against the
+                      # physics threads); null: one per core, faster on an otherwise idle machine only
+                      # (docs/BENCHMARKS.md): with other busy processes beside it, far slower
 video_every: 10      # epochs between policy videos (0: none)
 resume: null         # a run directory: continue it from its last checkpoint
 stop:                # end before `epochs` (the results runs' rule); null: never

@@ -5,9 +5,10 @@
 
 Builds a run exactly as scripts/train.py does (the same factories, the same
 ``update``) for ``+exp=<task>_baseline scale=<scale>``, and times, in
-interleaved repeats: one cycle of collection (one episode in every world,
-stored, normaliser updated), one cycle of updates at each torch thread count
-in ``--threads``, one deterministic evaluation, and one checkpoint of a FULL
+interleaved repeats, at each torch thread count in ``--threads`` and in
+train.py's phased schedule (one thread while collecting, the most while
+updating): one cycle of collection (one episode in every world, stored,
+normaliser updated) and one cycle of updates; then one deterministic evaluation, and one checkpoint of a FULL
 agent buffer (``buffer.max_agent_episodes`` episodes, filled with copies of
 collected ones). An epoch is ``cycles_per_epoch`` cycles plus one evaluation
 and one checkpoint; medians of the repeats.
@@ -90,15 +91,21 @@ def timed(fn) -> float:
 def bench(task: str, scale: str, repeats: int, threads: list[int]) -> dict[str, float]:
     run = Run(task, scale)
     run.collect()  # a first batch so that updates can sample
-    times: dict[str, list[float]] = {"collect": [], "evaluate": [], "checkpoint": []}
-    times.update({f"update_{t}": [] for t in threads})
+    times: dict[str, list[float]] = {"evaluate": [], "checkpoint": []}
+    times.update({f"{part}_{t}": [] for t in [*threads, "phased"] for part in ("collect", "update")})
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(repeats):
-            torch.set_num_threads(1)
-            times["collect"].append(timed(run.collect))
+            # A cycle as train.py runs it at each thread count: the policy's forward passes
+            # during collection use the same torch threads as the updates.
             for t in threads:
                 torch.set_num_threads(t)
+                times[f"collect_{t}"].append(timed(run.collect))
                 times[f"update_{t}"].append(timed(run.updates))
+            # train.py's schedule: one thread while collecting, the most while updating.
+            torch.set_num_threads(1)
+            times["collect_phased"].append(timed(run.collect))
+            torch.set_num_threads(max(threads))
+            times["update_phased"].append(timed(run.updates))
             torch.set_num_threads(1)
             times["evaluate"].append(timed(run.evaluate))
             if r == 0:
@@ -119,20 +126,23 @@ def main() -> None:
     parser.add_argument("--threads", type=int, nargs="+", default=[1, os.cpu_count() or 1],
                         help="torch thread counts to time the updates at (train.py's torch_threads)")
     args = parser.parse_args()
-    low, high = min(args.threads), max(args.threads)
+    low = min(args.threads)
     print(f"machine: {os.cpu_count()} cores; medians of {args.repeats} interleaved repeats; seconds\n")
-    print(f"| task | scale | collect / epoch | updates / epoch, {low} thread(s) | updates / epoch, {high} threads "
-          f"| evaluation | checkpoint (full buffer) | epoch, {low} | epoch, {high} | ratio {high}/{low} |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print(f"threads: torch intra-op threads throughout; phased: 1 while collecting, {max(args.threads)} while updating "
+          "(train.py's schedule)\n")
+    print(f"| task | scale | threads | collect / epoch | updates / epoch | evaluation | checkpoint (full buffer) "
+          f"| epoch | ratio to {low} thread(s) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for task in args.tasks:
         for scale in args.scales:
             m = bench(task, scale, args.repeats, args.threads)
-            cycles = m["cycles"]
-            fixed = m["evaluate"] + m["checkpoint"]
-            epoch = {t: cycles * (m["collect"] + m[f"update_{t}"]) + fixed for t in (low, high)}
-            print(f"| {task} | {scale} | {cycles * m['collect']:.1f} | {cycles * m[f'update_{low}']:.1f} "
-                  f"| {cycles * m[f'update_{high}']:.1f} | {m['evaluate']:.1f} | {m['checkpoint']:.1f} "
-                  f"| {epoch[low]:.1f} | {epoch[high]:.1f} | {epoch[high] / epoch[low]:.2f} |", flush=True)
+            cycles, fixed = m["cycles"], m["evaluate"] + m["checkpoint"]
+            schedules = [*args.threads, "phased"]
+            epoch = {t: cycles * (m[f"collect_{t}"] + m[f"update_{t}"]) + fixed for t in schedules}
+            for t in schedules:
+                print(f"| {task} | {scale} | {t} | {cycles * m[f'collect_{t}']:.1f} | {cycles * m[f'update_{t}']:.1f} "
+                      f"| {m['evaluate']:.1f} | {m['checkpoint']:.1f} | {epoch[t]:.1f} | {epoch[t] / epoch[low]:.2f} |",
+                      flush=True)
 
 
 if __name__ == "__main__":

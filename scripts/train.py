@@ -77,7 +77,7 @@ def main(cfg: DictConfig) -> float:
     cfg, run_dir, resuming = run_config(cfg)
     validate(cfg)
     torch.manual_seed(cfg.seed)
-    torch.set_num_threads(cfg.torch_threads)
+    update_threads = cfg.torch_threads or os.cpu_count() or 1
     device = torch.device(cfg.device)
 
     env, eval_env = make_train_env(cfg), make_eval_env(cfg)
@@ -123,7 +123,8 @@ def main(cfg: DictConfig) -> float:
         epoch_start, collect_time, update_time = time.perf_counter(), 0.0, 0.0
         losses, train_success = [], []
         for cycle in range(cycles):
-            # collect: one episode in every world
+            # collect: one episode in every world (torch on one thread: more would spin against the physics threads)
+            torch.set_num_threads(1)
             t0 = time.perf_counter()
             collected = next(batches).reshape(-1, env.task.max_episode_steps)  # [episodes, T]
             episodes = whole_episodes(collected)
@@ -137,6 +138,7 @@ def main(cfg: DictConfig) -> float:
             env_steps += collected.numel()
             t1 = time.perf_counter()
             # learn: a share of every batch from the demo storage, hindsight goals on agent rows
+            torch.set_num_threads(update_threads)
             first_update = (epoch * cycles + cycle) * cfg.scale.updates_per_cycle
             for index in range(first_update, first_update + cfg.scale.updates_per_cycle):
                 batch = agent.normalizer(buffer.sample().to(device))
@@ -147,6 +149,7 @@ def main(cfg: DictConfig) -> float:
             update_time += time.perf_counter() - t1
             progress.update(1)
 
+        torch.set_num_threads(1)
         eval_success = evaluate(eval_env, agent.policy)
         wall_clock += time.perf_counter() - epoch_start
         row = {
