@@ -61,7 +61,8 @@ def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):
     # A crash after logging epoch 1 but before its checkpoint: the row must not survive the resume.
     with (run / "metrics.csv").open("a") as f:
         f.write("1,0.777,,,,,,,,,,,\n")
-    train(tmp_path, f"resume={run}", "epochs=2")
+    # stop.success was saved as null: overriding it on resume is allowed (it is a known key).
+    train(tmp_path, f"resume={run}", "epochs=2", "stop.success=0.99")
     rows = metrics(run)
     assert [r["epoch"] for r in rows] == ["0", "1"]
     assert rows[1]["eval_success"] != "0.777"
