@@ -27,7 +27,7 @@ import torch
 from hydra import compose, initialize_config_dir
 
 from torchrl_demoaug.learner.agent import make_agent
-from torchrl_demoaug.learner.checkpoint import save_checkpoint
+from torchrl_demoaug.learner.checkpoint import TrainingState, save_checkpoint
 from torchrl_demoaug.learner.evaluation import evaluate
 from torchrl_demoaug.learner.factories import (
     make_buffer, make_collector, make_eval_env, make_loss, make_normalizer_goals, make_train_env,
@@ -77,8 +77,10 @@ class Run:
             self.buffer.extend(held[: capacity - len(storage)])
 
     def checkpoint(self, directory: Path) -> None:
-        state = {"actor": self.agent.actor.state_dict(), "loss": self.loss.state_dict(),
-                 "optimizer": self.optimizer.state_dict(), "normalizer": self.agent.normalizer.state_dict()}
+        state = TrainingState(
+            {"loss": self.loss, "normalizer": self.agent.normalizer, "optimizer": self.optimizer},
+            actor=self.agent.actor, dims={}, config={},
+        ).capture(epoch=0)
         save_checkpoint(directory, state, self.buffer)
 
 

@@ -62,6 +62,10 @@ class TaskSimulation:
     ):
         self.task = task
         self.randomization = Randomization.from_config(randomization)
+        # Decided once: step and observe are the hot path, and the flags are derived from every range.
+        self._randomized = not self.randomization.is_none
+        self._delays_actions = self.randomization.latency
+        self._senses = self.randomization.sensing
         self.num_worlds = num_worlds
         model = build_model(task.objects, task.targets)
         self.model = model
@@ -89,7 +93,7 @@ class TaskSimulation:
         root = np.random.SeedSequence(seed)
         children = root.spawn(self.num_worlds)
         self.rngs = [np.random.default_rng(child) for child in children]
-        if not self.randomization.is_none:
+        if self._randomized:
             # Streams of their own, so the task's start and goal draws are the same with and without
             # randomisation: per world for the episode parameters, one for the per-step sensing noise.
             self.randomization_rngs = [np.random.default_rng(child.spawn(1)[0]) for child in children]
@@ -199,7 +203,7 @@ class TaskSimulation:
         """Start world ``i`` with the robot in its neutral pose, blocks at ``object_starts [n_obj, 3]``
         and goals ``[n_targets, 3]``. With randomisation the world's parameters are drawn anew and
         the blocks' heights follow the drawn table height and cube size."""
-        if not self.randomization.is_none:
+        if self._randomized:
             object_starts = self._randomize_world(i, object_starts)
         qpos = self._template_qpos.copy()
         for k, adr in enumerate(self.obj_qpos_adr):
@@ -224,7 +228,7 @@ class TaskSimulation:
                 f"({int(bad.any(axis=1).sum())} world(s) affected); no world was stepped"
             )
         action = np.clip(action, -1.0, 1.0)
-        if not self.randomization.is_none and self.randomization.latency:
+        if self._delays_actions:
             action = self._delay(action)
         w = self.worlds
         self._ctrl[:] = self._template_ctrl
@@ -257,7 +261,7 @@ class TaskSimulation:
             # MuJoCo's free-joint angular velocity is in the body frame; report it in the world frame.
             ang_world = rotate_by_quat(quat, w.qvel[:, va + 3 : va + 6])
             blocks[:, k] = pack_block(positions[:, k], quat_to_euler(quat), w.qvel[:, va : va + 3], ang_world)
-        if self.randomization.sensing and blocks.shape[1]:
+        if self._senses and blocks.shape[1]:
             blocks = self._sense(blocks)
         observation = pack_observation(
             w.site_pos, robot.ee_velocity(w.site_jac, w.qvel), robot.gripper_width(w.qpos), blocks

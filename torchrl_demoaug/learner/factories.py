@@ -30,6 +30,7 @@ ALGO_KEYS = {
     "td3": {"policy_noise", "noise_clip", "policy_delay", "noise_sigma", "random_action_share"},
     "sac": {"alpha_init", "lr_alpha"},
 }
+NORMALIZER_GOALS = ("relabelled", "collected")  # buffer.normalizer_goals: as sampled, or as collected
 
 
 def validate(cfg: DictConfig) -> None:
@@ -63,8 +64,8 @@ def validate(cfg: DictConfig) -> None:
         load_demonstration(cfg.demo.name, cfg.env.task)  # raises if the demo is of another task
     if cfg.preplay.enabled:
         load_demonstration(cfg.preplay.demo, cfg.env.task)
-    if cfg.buffer.normalizer_goals not in ("relabelled", "collected"):
-        raise ValueError(f"buffer.normalizer_goals={cfg.buffer.normalizer_goals!r}: use relabelled or collected")
+    if cfg.buffer.normalizer_goals not in NORMALIZER_GOALS:
+        raise ValueError(f"buffer.normalizer_goals={cfg.buffer.normalizer_goals!r}: use {' or '.join(NORMALIZER_GOALS)}")
     if cfg.collector.backend not in ("direct", "process", "ray"):
         raise ValueError(f"collector.backend={cfg.collector.backend!r}: use direct, process or ray")
     randomization_of(cfg)  # an unknown preset or a bad range fails here, naming it
@@ -183,12 +184,11 @@ def make_buffer(cfg: DictConfig, env: EnvBase):
 
 
 def make_normalizer_goals(cfg: DictConfig, buffer):
-    """What the goal normaliser learns its statistics from: ``episodes -> goals [E, T, goal_dim]``."""
+    """What the goal normaliser learns its statistics from (``validate`` checked the choice):
+    ``episodes -> goals [E, T, goal_dim]``."""
     if cfg.buffer.normalizer_goals == "relabelled":
         return buffer.sampler.goals_as_sampled
-    if cfg.buffer.normalizer_goals == "collected":
-        return lambda episodes: episodes["desired_goal"]
-    raise ValueError(f"buffer.normalizer_goals={cfg.buffer.normalizer_goals!r}: use relabelled or collected")
+    return lambda episodes: episodes["desired_goal"]
 
 
 def make_generated_successes(cfg: DictConfig) -> GeneratedSuccesses | None:
