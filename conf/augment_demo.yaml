@@ -14,6 +14,9 @@ demo:
   # is train.yaml's config group.)
   name: null
   style: null               # VR recordings of push: pickup or drag
+  # A training run: its trained agent's episode in the recording scene is the
+  # demonstration instead (the paper's non-human buffer); overrides name.
+  policy_run: null
 n_episodes: 5000            # successful episodes to keep (the paper code's buffer: 5,000)
 max_attempts: null          # give up after this many attempts (null: never)
 num_worlds: 64              # episodes run in lockstep

@@ -3,6 +3,7 @@
     python scripts/augment_demo.py task=pick_and_place n_episodes=2000
     python scripts/augment_demo.py task=push demo.name=push_drag noise.sigma=[0,0.1]
     python scripts/augment_demo.py task=stack demo.name=path/to/my_demo.jsonl
+    python scripts/augment_demo.py task=pick_and_place demo.policy_run=~/runs/pick_and_place/pick_and_place_human/seed0
 
 Writes ``<out_dir>/buffer`` (memory-mapped TensorDict + demo_buffer.json),
 ``<out_dir>/preview_paths.png`` (the recorded path beside a sample of
@@ -33,6 +34,7 @@ from tqdm import tqdm
 from torchrl_demoaug.demos.augment import DemoAugmenter, save_demo_buffer
 from torchrl_demoaug.demos.format import Demonstration, load
 from torchrl_demoaug.demos.noise import NoiseRanges
+from torchrl_demoaug.demos.nonhuman import agent_demonstration
 from torchrl_demoaug.demos.oculus import DEFAULT_DEMO_FOR_TASK, SHIPPED_DEMOS, import_oculus, load_shipped
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.envs.layout import ee_position
@@ -42,6 +44,8 @@ CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
 
 
 def load_demo(cfg: DictConfig) -> Demonstration:
+    if cfg.demo.policy_run is not None:
+        return agent_demonstration(cfg.task, cfg.demo.policy_run, cfg.gripper_action_scale)
     name = cfg.demo.name if cfg.demo.name is not None else DEFAULT_DEMO_FOR_TASK[cfg.task]
     if name in SHIPPED_DEMOS:
         demo = load_shipped(name)

@@ -1,6 +1,7 @@
 """Env stepping speed, side by side in one run (results: docs/BENCHMARKS.md).
 
 Per task, over one full episode with random actions:
+- the Gymnasium env's steps/s (one world, as ``gym.make`` wraps it);
 - the TorchRL env's steps/s at N=1 (one thread) and at N=64 worlds (one thread per core);
 - the floor: the same trajectories replayed as bare ``mj_step`` x 20 substeps
   with the controls the env produced (physics alone: no controller, no
@@ -19,12 +20,14 @@ import statistics
 import time
 from concurrent.futures import ThreadPoolExecutor
 
+import gymnasium as gym
 import mujoco
 import numpy as np
 import torch
 
 from torchrl_demoaug.envs import PandaEnv
 from torchrl_demoaug.envs.core import N_SUBSTEPS
+from torchrl_demoaug.envs.gym_env import GYM_IDS
 
 PANDA_GYM_IDS = {"push": "PandaPush-v3", "pick_and_place": "PandaPickAndPlace-v3", "stack": "PandaStack-v3"}
 
@@ -34,40 +37,39 @@ class EpisodeBench:
 
     def __init__(self, task: str, num_worlds: int, threads: int):
         self.env = PandaEnv(task, num_worlds=num_worlds, seed=0, num_threads=threads)
+        self.sim = self.env.sim
         self.steps = self.env.task.max_episode_steps
         generator = torch.Generator().manual_seed(0)
         self.actions = [torch.rand(self.env.action_spec.shape, generator=generator) * 2 - 1 for _ in range(self.steps)]
         self.pool = ThreadPoolExecutor(threads) if threads > 1 else None
         bounds = np.linspace(0, num_worlds, threads + 1).astype(int)
         self.chunks = [range(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
-        self.controls = self._record_controls()
+        self.controls = self._play(record=True)
+
+    def _play(self, record: bool = False) -> list[np.ndarray]:
+        """One episode through the env from its seed-0 start; the controls it sent, if ``record``."""
+        self.env.set_seed(0)
+        td = self.env.reset()
+        datas, controls = self.sim.worlds.datas, []
+        for action in self.actions:
+            td["action"] = action
+            td = self.env.step(td)["next"]
+            if record:
+                controls.append(np.stack([d.ctrl.copy() for d in datas]))
+        return controls
+
+    def env_rate(self) -> float:
+        start = time.perf_counter()
+        self._play()
+        return self.steps * self.sim.num_worlds / (time.perf_counter() - start)
 
     def _restart(self) -> None:
         self.env.set_seed(0)
         self.env.reset()
 
-    def _record_controls(self) -> list[np.ndarray]:
-        self._restart()
-        datas, controls = self.env.sim.worlds.datas, []
-        td = self.env.reset()
-        for action in self.actions:
-            td["action"] = action
-            td = self.env.step(td)["next"]
-            controls.append(np.stack([d.ctrl.copy() for d in datas]))
-        return controls
-
-    def env_rate(self) -> float:
-        self._restart()
-        td = self.env.reset()
-        start = time.perf_counter()
-        for action in self.actions:
-            td["action"] = action
-            td = self.env.step(td)["next"]
-        return self.steps * self.env.batch_size[0] / (time.perf_counter() - start)
-
     def physics_rate(self) -> float:
         self._restart()
-        model, datas = self.env.sim.model, self.env.sim.worlds.datas
+        model, datas = self.sim.model, self.sim.worlds.datas
 
         def replay(chunk, ctrl):
             for i in chunk:
@@ -87,6 +89,31 @@ class EpisodeBench:
         self.env.close()
         if self.pool is not None:
             self.pool.shutdown()
+
+
+class GymEpisodeBench(EpisodeBench):
+    """The same, through the Gymnasium env as ``gym.make`` gives it (one world, wrappers included)."""
+
+    def __init__(self, task: str):
+        self.env = gym.make(GYM_IDS[task])
+        self.sim = self.env.unwrapped.sim
+        self.steps = self.sim.task.max_episode_steps
+        rng = np.random.default_rng(0)
+        self.actions = [rng.uniform(-1, 1, 4).astype(np.float32) for _ in range(self.steps)]
+        self.pool, self.chunks = None, [range(1)]
+        self.controls = self._play(record=True)
+
+    def _restart(self) -> None:
+        self.env.reset(seed=0)
+
+    def _play(self, record: bool = False) -> list[np.ndarray]:
+        self._restart()
+        data, controls = self.sim.worlds.datas[0], []
+        for action in self.actions:
+            self.env.step(action)
+            if record:
+                controls.append(data.ctrl.copy()[None])
+        return controls
 
 
 def panda_gym_rate(task: str, steps: int) -> float | None:
@@ -118,15 +145,19 @@ def main() -> None:
 
     print(f"machine: {cores} cores; medians of {args.repeats} interleaved repeats\n")
     print(
-        f"| task | env N=1 | physics N=1 | env/physics cost N=1 | env N={args.batch} ({cores} threads) "
+        f"| task | Gymnasium N=1 | physics | Gymnasium/physics cost | env N=1 | physics N=1 | env/physics cost N=1 "
+        f"| env N={args.batch} ({cores} threads) "
         f"| physics N={args.batch} | env/physics cost N={args.batch} | panda-gym | N=1 vs panda-gym "
         f"| N={args.batch} vs panda-gym |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for task in args.tasks:
-        single, batched = EpisodeBench(task, 1, 1), EpisodeBench(task, args.batch, cores)
-        runs: dict[str, list[float]] = {k: [] for k in ("env1", "phys1", "envN", "physN", "pg")}
+        gym_single, single = GymEpisodeBench(task), EpisodeBench(task, 1, 1)
+        batched = EpisodeBench(task, args.batch, cores)
+        runs: dict[str, list[float]] = {k: [] for k in ("gym1", "gphys1", "env1", "phys1", "envN", "physN", "pg")}
         for _ in range(args.repeats):
+            runs["gym1"].append(gym_single.env_rate())
+            runs["gphys1"].append(gym_single.physics_rate())
             runs["env1"].append(single.env_rate())
             runs["phys1"].append(single.physics_rate())
             runs["envN"].append(batched.env_rate())
@@ -135,16 +166,18 @@ def main() -> None:
             if rate is not None:
                 runs["pg"].append(rate)
         med = {k: statistics.median(v) if v else None for k, v in runs.items()}
+        cost_gym = statistics.median(p / e for p, e in zip(runs["gphys1"], runs["gym1"]))
         cost1 = statistics.median(p / e for p, e in zip(runs["phys1"], runs["env1"]))
         costN = statistics.median(p / e for p, e in zip(runs["physN"], runs["envN"]))
         pg = med["pg"]
         pg_cols = f"{pg:,.0f} | {med['env1'] / pg:.1f}x | {med['envN'] / pg:.1f}x" if pg else "not installed | - | -"
         print(
-            f"| {task} | {med['env1']:,.0f} | {med['phys1']:,.0f} | {cost1:.2f} | {med['envN']:,.0f} "
+            f"| {task} | {med['gym1']:,.0f} | {med['gphys1']:,.0f} | {cost_gym:.2f} "
+            f"| {med['env1']:,.0f} | {med['phys1']:,.0f} | {cost1:.2f} | {med['envN']:,.0f} "
             f"| {med['physN']:,.0f} | {costN:.2f} | {pg_cols} |"
         )
-        single.close()
-        batched.close()
+        for bench in (gym_single, single, batched):
+            bench.close()
     print("\nsteps/s throughout; 'cost' = env time per step / bare physics time per step on the same trajectory.")
 
 

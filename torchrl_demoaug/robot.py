@@ -18,7 +18,6 @@ import mujoco
 import numpy as np
 
 from torchrl_demoaug.sim.mjcf import ROBOT_PREFIX
-from torchrl_demoaug.sim.rotations import cross
 
 ARM_JOINTS = tuple(f"joint{k}" for k in range(1, 8))
 FINGER_JOINTS = ("finger_left", "finger_right")
@@ -28,6 +27,9 @@ MAX_GRIPPER_WIDTH = 0.08
 ACTION_DIM = 4
 EE_STEP = 0.05  # metres of end-effector target per unit of action (panda-gym)
 GRIPPER_STEP = 0.2  # metres of width target per unit of action (panda-gym)
+# vee(S) = (S[2, 1], S[0, 2], S[1, 0]) of a skew-symmetric S.
+_VEE_ROWS = np.array([2, 0, 1])
+_VEE_COLS = np.array([1, 2, 0])
 
 
 class Panda:
@@ -54,6 +56,7 @@ class Panda:
         self.arm_upper = np.array([joint(n).range[1] for n in ARM_JOINTS])
         self.arm_actuators = np.array([model.actuator(ROBOT_PREFIX + n).id for n in ARM_JOINTS])
         self.gripper_actuator = model.actuator(ROBOT_PREFIX + "gripper").id
+        self._damping = (self.ik_damping**2) * np.eye(6)
 
     # -- state read-out -----------------------------------------------------------
     def arm_qpos(self, qpos: np.ndarray) -> np.ndarray:
@@ -64,7 +67,7 @@ class Panda:
 
     @staticmethod
     def ee_velocity(site_jac: np.ndarray, qvel: np.ndarray) -> np.ndarray:
-        return np.einsum("nij,nj->ni", site_jac[:, :3], qvel)
+        return (site_jac[:, :3] @ qvel[:, :, None])[:, :, 0]
 
     # -- reset ----------------------------------------------------------------------
     def neutral_qpos(self, qpos: np.ndarray) -> None:
@@ -89,20 +92,23 @@ class Panda:
         """Write joint and gripper targets for ``action [N, 4]`` (already in [-1, 1]) into ``ctrl [N, nu]``."""
         target = site_pos + action[:, :3] * self.ee_step
         target[:, 2] = np.maximum(target[:, 2], 0.0)
-        pos_err = target - site_pos
-        # Rotation error as the axis-angle-like vector 0.5 * sum_i (r_i x r*_i).
-        rot_err = 0.5 * cross(site_mat.transpose(0, 2, 1), self.target_rotation.T[None]).sum(axis=1)
-        err = np.concatenate([pos_err, rot_err], axis=1)  # [N, 6]
+        err = np.empty((len(action), 6))
+        err[:, :3] = target - site_pos
+        # Rotation error as the axis-angle-like vector 0.5 * sum_i (r_i x r*_i) over the columns of
+        # the current and target rotations: the vee of the skew part of A = R* R^T, one product.
+        a = self.target_rotation @ site_mat.transpose(0, 2, 1)
+        err[:, 3:] = 0.5 * (a[:, _VEE_ROWS, _VEE_COLS] - a[:, _VEE_COLS, _VEE_ROWS])
 
+        # dq = J+ err + (I - J+ J) v with J+ = J^T (J J^T + d^2 I)^-1 and v the null-space pull,
+        # folded into one solve: dq = v + J^T (J J^T + d^2 I)^-1 (err - J v). One 6x6 solve per
+        # world instead of an inverse and three products: the single-world path pays per call.
         jac = site_jac[:, :, self.arm_dof_adr]  # [N, 6, 7]
         jac_t = jac.transpose(0, 2, 1)
-        jjt = jac @ jac_t + (self.ik_damping**2) * np.eye(6)
-        jac_pinv = jac_t @ np.linalg.inv(jjt)  # [N, 7, 6]
         q = self.arm_qpos(qpos)
-        dq = np.einsum("nij,nj->ni", jac_pinv, err)
-        nullspace = np.eye(7) - jac_pinv @ jac
-        dq += self.nullspace_gain * np.einsum("nij,nj->ni", nullspace, NEUTRAL_ARM_QPOS - q)
-        ctrl[:, self.arm_actuators] = np.clip(q + dq, self.arm_lower, self.arm_upper)
-
-        width = self.gripper_width(qpos)
-        ctrl[:, self.gripper_actuator] = np.clip(width + action[:, 3] * self.gripper_step, 0.0, MAX_GRIPPER_WIDTH)
+        pull = self.nullspace_gain * (NEUTRAL_ARM_QPOS - q)
+        residual = err[:, :, None] - jac @ pull[:, :, None]
+        dq = pull + (jac_t @ np.linalg.solve(jac @ jac_t + self._damping, residual))[:, :, 0]
+        # Clipped by hand: np.clip's dispatch costs more than the two ufuncs on a few rows.
+        ctrl[:, self.arm_actuators] = np.minimum(np.maximum(q + dq, self.arm_lower), self.arm_upper)
+        width = self.gripper_width(qpos) + action[:, 3] * self.gripper_step
+        ctrl[:, self.gripper_actuator] = np.minimum(np.maximum(width, 0.0), MAX_GRIPPER_WIDTH)

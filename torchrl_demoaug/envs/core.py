@@ -71,8 +71,15 @@ class TaskSimulation:
         self.model = model
         self.worlds = BatchedWorlds(model, num_worlds, EE_SITE, N_SUBSTEPS, num_threads)
         self.robot = Panda(model, gripper_action_scale)
-        self.obj_qpos_adr = np.array([model.joint(f"{o.name}/joint").qposadr[0] for o in task.objects])
-        self.obj_dof_adr = np.array([model.joint(f"{o.name}/joint").dofadr[0] for o in task.objects])
+        self.obj_qpos_adr = np.array([model.joint(f"{o.name}/joint").qposadr[0] for o in task.objects], dtype=int)
+        self.obj_dof_adr = np.array([model.joint(f"{o.name}/joint").dofadr[0] for o in task.objects], dtype=int)
+        # qpos / qvel addresses of every block's fields, [n_obj, 3 or 4] (a free joint: position,
+        # quaternion; linear, angular velocity).
+        qa, va = self.obj_qpos_adr.reshape(-1, 1), self.obj_dof_adr.reshape(-1, 1)
+        self._block_position_adr = qa + np.arange(3)
+        self._block_quat_adr = qa + 3 + np.arange(4)
+        self._block_linear_adr = va + np.arange(3)
+        self._block_angular_adr = va + 3 + np.arange(3)
         self.target_mocap_ids = np.array([model.body(f"{t.name}_target/marker").mocapid[0] for t in task.targets])
         self.obs_dim = obs_dim(len(task.objects))
         self.goal_dim = task.goal_dim
@@ -239,28 +246,24 @@ class TaskSimulation:
             for i in np.flatnonzero(unstable):
                 self.reset_world(i, *self.task.draw_episode(self.rngs[i]))
         obs = self.observe()
-        reward = self.task.compute_reward(obs.achieved_goal, obs.desired_goal)
+        reward = self.task.reward_of(obs.is_success)
         truncated = (self.elapsed_steps >= self.task.max_episode_steps) | unstable
         return StepResult(obs, reward, truncated, unstable)
 
     # -- read-out ---------------------------------------------------------------
     def object_positions(self) -> np.ndarray:
         """Block positions ``[N, n_obj, 3]``."""
-        qpos = self.worlds.qpos
-        if not len(self.obj_qpos_adr):
-            return np.zeros((self.num_worlds, 0, 3))
-        return np.stack([qpos[:, a : a + 3] for a in self.obj_qpos_adr], axis=1)
+        return self.worlds.qpos[:, self._block_position_adr]
 
     def observe(self) -> Observation:
         """The observation in envs/layout.py's layout, the goals and the success flags of every world."""
         w, robot = self.worlds, self.robot
-        positions = self.object_positions()
-        blocks = np.empty((self.num_worlds, len(self.obj_qpos_adr), OBJECT_OBS_DIM))
-        for k, (qa, va) in enumerate(zip(self.obj_qpos_adr, self.obj_dof_adr)):
-            quat = w.qpos[:, qa + 3 : qa + 7]
-            # MuJoCo's free-joint angular velocity is in the body frame; report it in the world frame.
-            ang_world = rotate_by_quat(quat, w.qvel[:, va + 3 : va + 6])
-            blocks[:, k] = pack_block(positions[:, k], quat_to_euler(quat), w.qvel[:, va : va + 3], ang_world)
+        # Every block's fields at once ([N, n_obj, ...]): one gather per field, not per block.
+        positions = w.qpos[:, self._block_position_adr]
+        quat = w.qpos[:, self._block_quat_adr]
+        # MuJoCo's free-joint angular velocity is in the body frame; report it in the world frame.
+        angular = rotate_by_quat(quat, w.qvel[:, self._block_angular_adr])
+        blocks = pack_block(positions, quat_to_euler(quat), w.qvel[:, self._block_linear_adr], angular)
         if self._senses and blocks.shape[1]:
             blocks = self._sense(blocks)
         observation = pack_observation(

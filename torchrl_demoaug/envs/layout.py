@@ -96,6 +96,6 @@ def pack_observation(ee_position, ee_velocity, gripper_width, blocks) -> np.ndar
     observation[..., EE_POSITION] = ee_position
     observation[..., EE_VELOCITY] = ee_velocity
     observation[..., GRIPPER_WIDTH.start] = gripper_width
-    for k in range(n_objects):
-        observation[..., block_entries(k)] = blocks[..., k, :]
+    # The blocks' entries follow the robot part back to back (block_entries), so they go in as one.
+    observation[..., ROBOT_OBS_DIM:] = blocks.reshape(*batch, n_objects * OBJECT_OBS_DIM)
     return observation.astype(np.float32)

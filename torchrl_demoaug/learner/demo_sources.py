@@ -2,7 +2,8 @@
 
 - ``human``: a shipped VR recording (or a demo file), augmented into
   ``n_episodes`` successful episodes;
-- ``non_human``: the same, from one episode of the scripted oracle instead of a person;
+- ``non_human``: the same, from one episode of a policy instead of a person: the
+  scripted oracle, or the deterministic actor of a trained run (``policy_run``);
 - ``no_augmentation``: the single recorded trajectory, replayed once at its
   recorded start and goal, without rescaling or noise;
 - ``generated_successes``: empty at first; the agent's own successful
@@ -22,7 +23,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl_demoaug.demos import format as demo_format
 from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, load_demo_buffer, stack_episodes
 from torchrl_demoaug.demos.noise import NoiseRanges
-from torchrl_demoaug.demos.nonhuman import oracle_demonstration
+from torchrl_demoaug.demos.nonhuman import agent_demonstration, oracle_demonstration
 from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, load_shipped
 from torchrl_demoaug.envs.core import TaskSimulation
 
@@ -97,5 +98,9 @@ def initial_demo_episodes(cfg, env_cfg, make_sim: MakeSimulation, seed: int) -> 
     if cfg.source == "human":
         return _augment(load_demonstration(cfg.name, task), make_sim, cfg.n_episodes, cfg.num_worlds, noise, seed)
     if cfg.source == "non_human":
-        return _augment(oracle_demonstration(task), make_sim, cfg.n_episodes, cfg.num_worlds, noise, seed)
+        if cfg.policy_run is None:
+            demo = oracle_demonstration(task)
+        else:
+            demo = agent_demonstration(task, cfg.policy_run, env_cfg.gripper_action_scale)
+        return _augment(demo, make_sim, cfg.n_episodes, cfg.num_worlds, noise, seed)
     return _replay_recording(load_demonstration(cfg.name, task), make_sim)

@@ -74,7 +74,11 @@ class Task:
 
     def compute_reward(self, achieved_goal, desired_goal):
         """Sparse reward: 0 on success, -1 otherwise (float32, shape ``[...]``)."""
-        success = self.is_success(achieved_goal, desired_goal)
+        return self.reward_of(self.is_success(achieved_goal, desired_goal))
+
+    @staticmethod
+    def reward_of(success):
+        """The sparse reward of success flags (for a caller that has them already)."""
         if isinstance(success, torch.Tensor):
             return success.to(torch.float32) - 1.0
         return success.astype(np.float32) - 1.0
