@@ -9,7 +9,8 @@
 2. The demonstration augmentation at both noise processes and both gripper
    scales: success share, and the spread of the noise that reaches the actions.
 3. How far the end effector moves in one step at full action (panda-gym's
-   target is 5 cm away).
+   target is 5 cm away), also with the arm's torque limits or servo
+   stiffness scaled up (which of the two bounds a step).
 4. How many drawn starts are already solved (the paper code redraws them).
 """
 
@@ -54,14 +55,27 @@ def augmentation(demo_name: str, scale: float, process: str, episodes: int, seed
     return augmenter.successes / augmenter.attempts, float(spread)
 
 
-def ee_step_at_full_action(steps: int = 8) -> list[float]:
-    sim = TaskSimulation(make_task("pick_and_place"), num_worlds=1, seed=0)
-    moved = []
-    for _ in range(steps):
-        before = sim.worlds.site_pos[0].copy()
-        sim.step(np.array([[1.0, 0.0, 0.0, 0.0]]))
-        moved.append(float(np.linalg.norm(sim.worlds.site_pos[0] - before)))
-    sim.close()
+def ee_step_at_full_action(steps: int = 5, torque_scale: float = 1.0, gain_scale: float = 1.0) -> dict[str, list[float]]:
+    """Per direction, how far the end effector moves in each of ``steps`` steps at full action from the
+    start pose; with the arm servos' torque limits and stiffness scaled, to see which one bounds a step."""
+    moved = {}
+    for axis, name in enumerate("xyz"):
+        for sign in (1.0, -1.0):
+            sim = TaskSimulation(make_task("pick_and_place"), num_worlds=1, seed=0)
+            arm, model = sim.robot.arm_actuators, sim.model  # every world steps this one model
+            model.actuator_forcerange[arm] *= torque_scale
+            model.actuator_gainprm[arm, 0] *= gain_scale
+            model.actuator_biasprm[arm, 1] *= gain_scale
+            sim.reset()
+            action = np.zeros((1, 4))
+            action[0, axis] = sign
+            distances = []
+            for _ in range(steps):
+                before = sim.worlds.site_pos[0].copy()
+                sim.step(action)
+                distances.append(float(np.linalg.norm(sim.worlds.site_pos[0] - before)))
+            sim.close()
+            moved[f"{'+' if sign > 0 else '-'}{name}"] = distances
     return moved
 
 
@@ -88,8 +102,11 @@ def main() -> None:
             for process in ("euler", "authors"):
                 share, spread = augmentation(demo, scale, process, args.episodes, args.seed)
                 print(f"   {demo:15s} gripper scale {scale} noise {process:7s}: share {share:.3f} | noise std {spread:.3f}")
-    moved = ee_step_at_full_action()
-    print(f"3. end effector moved per step at action (1, 0, 0, 0): {', '.join(f'{m * 100:.1f}' for m in moved)} cm")
+    print("3. end effector moved per step at full action along each axis (panda-gym's target: 5 cm), cm")
+    for torque_scale, gain_scale in ((1, 1), (2, 1), (3, 1), (100, 1), (1, 2)):
+        print(f"   arm torque limits x{torque_scale}, servo stiffness x{gain_scale}:")
+        for direction, moved in ee_step_at_full_action(torque_scale=torque_scale, gain_scale=gain_scale).items():
+            print(f"     {direction}: {', '.join(f'{m * 100:.1f}' for m in moved)}")
     print("4. share of drawn starts already solved")
     for task in ("push", "pick_and_place", "stack"):
         print(f"   {task:15s} {solved_start_share(task, 20_000, args.seed):.3f}")
