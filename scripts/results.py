@@ -4,8 +4,10 @@
 
 A record is ``results/<task>/<experiment>/seed<k>/`` with the run's
 ``metrics.csv``, its resolved ``train_config.yaml`` and its
-``provenance.json`` (code, command, machine, time), never its checkpoint,
-buffer or videos. A run that has not ended on its own (still running, or
+``provenance.json`` (code, command, machine, time) and, for a run that
+read a demo buffer made beforehand (``demo.buffer``), that buffer's
+``demo_buffer.json`` (what it was augmented from, how, its success share);
+never its checkpoint, buffer or videos. A run that has not ended on its own (still running, or
 killed with the session) is filed with status "cut"; ``scripts/plot.py``
 leaves cut records out of figures and tables unless asked.
 
@@ -23,6 +25,18 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 RECORD_FILES = ("metrics.csv", "train_config.yaml")
+DEMO_BUFFER_FILE = "demo_buffer.json"  # torchrl_demoaug.demos.augment.save_demo_buffer's metadata
+
+
+def demo_buffer_metadata(run_dir: Path) -> Path | None:
+    """The metadata file of the demo buffer the run read (``demo.buffer``), if it had one."""
+    buffer = OmegaConf.load(run_dir / "train_config.yaml").get("demo", {}).get("buffer")
+    if not buffer:
+        return None
+    metadata = Path(buffer).expanduser() / DEMO_BUFFER_FILE
+    if not metadata.is_file():
+        raise SystemExit(f"{run_dir} read the demo buffer {buffer}, whose {DEMO_BUFFER_FILE} is gone: the record would not say what it learned from")
+    return metadata
 
 
 def record_dir(run_dir: Path, into: Path) -> Path:
@@ -41,6 +55,7 @@ def file_record(run_dir: Path, into: Path, replace: bool = False) -> tuple[Path,
     if missing:
         raise SystemExit(f"{run_dir}: not a training run directory with provenance (missing {', '.join(missing)})")
     provenance = json.loads((run_dir / "provenance.json").read_text())
+    demo_metadata = demo_buffer_metadata(run_dir)
     if provenance["status"] != "complete":
         provenance["status"] = "cut"
     target = record_dir(run_dir, into)
@@ -54,6 +69,8 @@ def file_record(run_dir: Path, into: Path, replace: bool = False) -> tuple[Path,
     staging.mkdir(parents=True)
     for name in RECORD_FILES:
         shutil.copy2(run_dir / name, staging / name)
+    if demo_metadata is not None:
+        shutil.copy2(demo_metadata, staging / DEMO_BUFFER_FILE)
     (staging / "provenance.json").write_text(json.dumps(provenance, indent=2) + "\n")
     if target.exists():
         shutil.rmtree(target)

@@ -90,3 +90,27 @@ def test_records_are_filed_with_their_status_and_cut_ones_stay_out_of_figures(tm
     refused = subprocess.run([sys.executable, str(ROOT / "scripts" / "results.py"), str(tmp_path / "runs" / "s0"),
                               "--into", str(results)], capture_output=True, text=True)
     assert refused.returncode != 0 and "holds the record of another run" in refused.stderr
+
+
+def test_a_record_keeps_the_metadata_of_the_demo_buffer_its_run_read(tmp_path):
+    import json
+
+    buffer = tmp_path / "demo_buffers" / "agent" / "buffer"
+    buffer.mkdir(parents=True)
+    metadata = {"task": "pick_and_place", "demo_source": {"kind": "trained_agent", "run": "~/runs/x/seed0"}}
+    (buffer / "demo_buffer.json").write_text(json.dumps(metadata))
+    run = tmp_path / "runs" / "s0"
+    write_run(run, "pick_and_place_non_human", [0.2, 0.9])
+    (run / "train_config.yaml").write_text(
+        f"name: pick_and_place_non_human\nseed: 0\nenv: {{task: pick_and_place}}\ndemo: {{source: non_human, buffer: {buffer}}}\n"
+    )
+    segment = {"started": "2026-12-16T10:00:00+00:00", "git_commit": "abc"}
+    (run / "provenance.json").write_text(json.dumps({"segments": [segment], "status": "complete"}))
+    file_run = [sys.executable, str(ROOT / "scripts" / "results.py"), str(run), "--into", str(tmp_path / "results")]
+    subprocess.run(file_run, capture_output=True, text=True, check=True)
+    record = tmp_path / "results" / "pick_and_place" / "pick_and_place_non_human" / "seed0"
+    assert json.loads((record / "demo_buffer.json").read_text()) == metadata
+    # A buffer whose metadata is gone would leave the record silent about its demonstration: refused.
+    (buffer / "demo_buffer.json").unlink()
+    refused = subprocess.run(file_run, capture_output=True, text=True)
+    assert refused.returncode != 0 and "whose demo_buffer.json is gone" in refused.stderr
