@@ -25,6 +25,7 @@ from torchrl_demoaug.teleop.webxr import MAX_FRAME_BYTES, WebXRServer
 
 REPO = Path(__file__).resolve().parents[1]
 TABLE_RGB = np.array([0.55, 0.5, 0.45])
+PANEL_WIDTH = 400  # pixels of the page's left edge that the panel (white text) may cover
 
 
 @pytest.fixture
@@ -51,6 +52,8 @@ def test_the_page_connects_draws_the_streamed_scene_and_drives_the_recorder(live
         status = page.evaluate("({webgl: teleopStatus.webgl, error: teleopStatus.error})")
         assert status == {"webgl": True, "error": ""}, "WebGL must work in headless Chromium (SwiftShader)"
         page.wait_for("teleopStatus.framesDrawn > 5")
+        drawn = page.evaluate("({geoms: teleopStatus.geomsDrawn, error: teleopStatus.error})")
+        assert drawn == {"geoms": len(recorder.hello()["geoms"]), "error": ""}  # every geom of the model, no JS error
         assert recorder.stats.accepted > 0 and not recorder.recording  # poses arrive; clutch released: not yet
 
         start = np.array(recorder.scene()["ee"])
@@ -74,6 +77,12 @@ def test_the_page_connects_draws_the_streamed_scene_and_drives_the_recorder(live
         shading = screenshot / TABLE_RGB
         table_pixels = (np.ptp(shading, axis=-1) < 0.05) & (shading.mean(-1) > 0.4)
         assert table_pixels.mean() > 0.05, "no table in the screenshot"
+        # The Panda's white links (rgba 0.95): equal on R, G, B and, where the light falls on them, brighter than
+        # anything else in the scene.
+        scene_part = screenshot[:, PANEL_WIDTH:]
+        robot_pixels = (np.ptp(scene_part, axis=-1) < 0.02) & (scene_part.mean(-1) > 0.85)
+        assert robot_pixels.mean() > 0.005, "no lit robot link in the screenshot"
+        assert page.evaluate("teleopStatus.error") == ""
 
         page.press("KeyM", "m")
         page.press("Enter", "Enter")  # finish
@@ -99,7 +108,7 @@ def test_a_wrong_or_missing_token_is_refused(live_session):
     with urllib.request.urlopen(server.url, timeout=10) as page:
         assert b"Record a demonstration" in page.read()
     with connect(f"ws://127.0.0.1:{server.port}/ws?token={server.token}", open_timeout=10) as socket:
-        assert '"type": "hello"' in socket.recv(timeout=10)
+        assert json.loads(socket.recv(timeout=10))["type"] == "hello"
 
 
 def test_a_lan_address_is_served_over_https_with_a_cached_self_signed_certificate(tmp_path, monkeypatch):

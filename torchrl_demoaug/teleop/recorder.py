@@ -20,9 +20,13 @@ from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.envs.layout import ee_position_and_width
 from torchrl_demoaug.robot import ACTION_DIM
 from torchrl_demoaug.tasks import make_task
-from torchrl_demoaug.tasks.base import CUBE_HALF_SIZE
+from torchrl_demoaug.teleop.geometry import DECIMALS, PageGeometry
 from torchrl_demoaug.teleop.mapping import Clutch, Mapping, gripper_width
 from torchrl_demoaug.teleop.messages import MessageStats, TeleopMessage
+
+# The page shows the last dropped message's reason in one line; a hostile peer's long one must not make the
+# scene outgrow the message cap.
+SHOWN_ERROR_CHARACTERS = 160
 
 
 class DemoRecorder:
@@ -38,6 +42,7 @@ class DemoRecorder:
         self.gains = np.asarray(gains, dtype=np.float64)
         # One physics thread: the same messages then always give the same demonstration (replay.py relies on it).
         self.sim = TaskSimulation(make_task(task), num_worlds=1, seed=seed, num_threads=1)
+        self.geometry = PageGeometry(self.sim.worlds.models[0])
         self.obs = self.sim.observe()
         self.object_starts = self.sim.object_positions()[0].copy()
         self.goals = self.sim.goals[0].copy()
@@ -138,37 +143,33 @@ class DemoRecorder:
         return self.sim.worlds.n_substeps * float(self.sim.model.opt.timestep)
 
     def hello(self) -> dict:
-        """What a viewer needs once: the static scene and the device calibration."""
-        table = self.sim.model.geom("table")
+        """What a viewer needs once: the geometry of the model (geometry.py) and the device calibration."""
         return {
             "type": "hello",
             "task": self.task,
             "calibration": np.asarray(self.mapping.rotation).tolist(),
-            "table": {"center": table.pos.tolist(), "half": table.size.tolist()},
-            "cube_half": CUBE_HALF_SIZE,
-            "object_colors": [list(o.rgba) for o in self.sim.task.objects],
+            "geoms": self.geometry.descriptions,
             "required_segments": list(self.required_segments),
             "sim_rate_hz": round(1.0 / self.control_period, 6),
         }
 
     def scene(self) -> dict:
-        """The poses a viewer draws this tick, and the counters it shows."""
-        qpos = self.sim.worlds.qpos[0]
-        objects = [qpos[a : a + 7].tolist() for a in self.sim.obj_qpos_adr]  # x, y, z, qw, qx, qy, qz
-        measured = self._measured()
+        """The poses a viewer draws this tick (``geoms``: one per hello geom), and the counters it shows."""
+        measured = np.round(self._measured(), DECIMALS)
+        messages = self.stats.as_dict()
+        messages["last_error"] = messages["last_error"][:SHOWN_ERROR_CHARACTERS]
         return {
             "type": "scene",
             "tick": self.ticks,
+            "geoms": self.geometry.poses(self.sim.worlds.datas[0]),
             "ee": measured[:3].tolist(),
             "width": float(measured[3]),
-            "target": self.target[:3].tolist(),
-            "objects": objects,
-            "goals": self.goals.tolist(),
+            "target": np.round(self.target[:3], DECIMALS).tolist(),
             "clutch": self.clutch.engaged,
             "recording": self.recording,
             "waypoints": len(self.waypoints),
             "segments": self.segments,
             "next_segment": self.next_segment,
             "finished": self.finished,
-            "messages": self.stats.as_dict(),
+            "messages": messages,
         }

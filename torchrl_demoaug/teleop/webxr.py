@@ -58,6 +58,11 @@ def lan_address() -> str:
             return "127.0.0.1"
 
 
+def encode(message: dict) -> str:
+    """A message to the page as JSON text, without the spaces json.dumps puts after separators."""
+    return json.dumps(message, separators=(",", ":"))
+
+
 def _static(name: str) -> bytes:
     return resources.files("torchrl_demoaug.teleop").joinpath("web", name).read_bytes()
 
@@ -141,7 +146,7 @@ class WebXRServer:
     def publish(self, scene: dict) -> None:
         if self._loop is not None:
             try:
-                self._loop.call_soon_threadsafe(self._broadcast, json.dumps(scene))
+                self._loop.call_soon_threadsafe(self._broadcast, encode(scene))
             except RuntimeError:  # the loop has closed: the server is shutting down, nobody is watching
                 pass
 
@@ -207,7 +212,7 @@ class WebXRServer:
         self._clients.add(connection)
         self._controller = connection
         try:
-            await connection.send(json.dumps(self.hello))
+            await connection.send(encode(self.hello))
             async for message in connection:
                 if self.accept_input and connection is self._controller:
                     self._inbox.put(message)

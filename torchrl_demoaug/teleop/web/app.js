@@ -1,13 +1,15 @@
 "use strict";
 // The teleop page: sends the controller (a Quest controller in immersive VR, or a virtual one moved with the
-// mouse and keys) to the recorder at the display's frame rate, and draws the scene the recorder streams back.
-// Plain WebGL 1, no libraries: boxes with one directional light.
+// mouse and keys) to the recorder at the display's frame rate, and draws the scene the recorder streams back:
+// the model's own geoms (the hello lists them, each scene places them; teleop/geometry.py).
+// Plain WebGL 1, no libraries: one mesh per geom, built once, with one directional light.
 
 const status = {
   connected: false, everConnected: false, webgl: false, error: "", xr: false,
-  framesDrawn: 0, scenesReceived: 0, sent: 0, hello: null, scene: null,
+  framesDrawn: 0, geomsDrawn: 0, scenesReceived: 0, sent: 0, hello: null, scene: null,
 };
 window.teleopStatus = status;  // read by the tests and handy in the browser console
+window.addEventListener("error", (event) => fail(`page error: ${event.message}`));
 
 // ---- the sim world in the page's (WebXR) frame -----------------------------------------------------------
 // The inverse of mapping.py's CALIBRATIONS["webxr"] (sim = [-z, -x, y]): xr = [-y, z, -x] + OFFSET, which puts
@@ -40,33 +42,92 @@ function lookAt(eye, center, up) {
   return new Float32Array([x[0], y[0], z[0], 0, x[1], y[1], z[1], 0, x[2], y[2], z[2], 0,
     -dot(x, eye), -dot(y, eye), -dot(z, eye), 1]);
 }
-// translate(t) * rotate(q = [w, x, y, z], MuJoCo's order) * scale(s)
-function pose(t, q, s) {
-  const [w, x, y, z] = q;
-  const r = [1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y),
-    2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x),
-    2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)];
-  return new Float32Array([r[0] * s[0], r[1] * s[0], r[2] * s[0], 0, r[3] * s[1], r[4] * s[1], r[5] * s[1], 0,
-    r[6] * s[2], r[7] * s[2], r[8] * s[2], 0, t[0], t[1], t[2], 1]);
+// translate(p[0..2]) * rotate(p[3..6] = [w, x, y, z], MuJoCo's order), written into out: every draw of a frame
+// reuses one matrix rather than allocating its own, less garbage for the collector to pause a headset frame on.
+function setPose(out, p) {
+  const [x0, y0, z0, w, x, y, z] = p;
+  out[0] = 1 - 2 * (y * y + z * z); out[1] = 2 * (x * y + w * z); out[2] = 2 * (x * z - w * y); out[3] = 0;
+  out[4] = 2 * (x * y - w * z); out[5] = 1 - 2 * (x * x + z * z); out[6] = 2 * (y * z + w * x); out[7] = 0;
+  out[8] = 2 * (x * z + w * y); out[9] = 2 * (y * z - w * x); out[10] = 1 - 2 * (x * x + y * y); out[11] = 0;
+  out[12] = x0; out[13] = y0; out[14] = z0; out[15] = 1;
+  return out;
 }
-const NO_ROTATION = [1, 0, 0, 0];
-// A box of half-thickness h from point a to point b.
-function segment(a, b, h) {
-  const d = sub(b, a), length = Math.hypot(...d) || 1e-6, z = normalize(d);
-  const x = normalize(cross(Math.abs(z[2]) < 0.9 ? [0, 0, 1] : [1, 0, 0], z)), y = cross(z, x);
-  const m = [a[0] + d[0] / 2, a[1] + d[1] / 2, a[2] + d[2] / 2];
-  return new Float32Array([x[0] * h, x[1] * h, x[2] * h, 0, y[0] * h, y[1] * h, y[2] * h, 0,
-    z[0] * length / 2, z[1] * length / 2, z[2] * length / 2, 0, m[0], m[1], m[2], 1]);
+const IDENTITY = setPose(new Float32Array(16), [0, 0, 0, 1, 0, 0, 0]);
+
+// ---- meshes: triangles [x, y, z, nx, ny, nz, ...] in a geom's own frame, its sizes baked in (MuJoCo's meaning) ----
+// A box of half-sizes h: 6 faces x 2 triangles, a normal per face.
+function boxMesh(h) {
+  const data = [];
+  for (let axis = 0; axis < 3; axis++)
+    for (const sign of [-1, 1]) {
+      const n = [0, 0, 0]; n[axis] = sign;
+      const u = [0, 0, 0]; u[(axis + 1) % 3] = 1;
+      const v = [0, 0, 0]; v[(axis + 2) % 3] = 1;
+      const corner = (a, b) => [0, 1, 2].map((k) => (n[k] + a * u[k] + b * v[k]) * h[k]);
+      const quad = sign > 0 ? [[-1, -1], [1, -1], [1, 1], [-1, -1], [1, 1], [-1, 1]]
+                            : [[-1, -1], [1, 1], [1, -1], [-1, -1], [-1, 1], [1, 1]];
+      for (const [a, b] of quad) data.push(...corner(a, b), ...n);
+    }
+  return data;
 }
+
+// A surface of revolution about z. profile: points [r, z, normal r, normal z] from the bottom up; each pair of
+// neighbours makes a band of AROUND quads (none where they coincide: a crease, two normals at one place).
+// radii stretches x, y, z afterwards (an ellipsoid from the unit sphere), the normals by the inverse.
+const AROUND = 16, QUARTER = 4;  // segments around z, and per quarter circle of a profile
+function latheMesh(profile, radii = [1, 1, 1]) {
+  const data = [];
+  const vertex = ([r, z, nr, nz], angle) => {
+    const c = Math.cos(angle), s = Math.sin(angle);
+    data.push(r * c * radii[0], r * s * radii[1], z * radii[2],
+      ...normalize([nr * c / radii[0], nr * s / radii[1], nz / radii[2]]));
+  };
+  for (let i = 0; i + 1 < profile.length; i++) {
+    const a = profile[i], b = profile[i + 1];
+    if (a[0] === b[0] && a[1] === b[1]) continue;
+    for (let j = 0; j < AROUND; j++) {
+      const t0 = (2 * Math.PI * j) / AROUND, t1 = (2 * Math.PI * (j + 1)) / AROUND;
+      // Counter-clockwise seen from outside (back faces are culled); a pole (r = 0) drops its empty triangle.
+      if (a[0] > 0) { vertex(a, t0); vertex(a, t1); vertex(b, t1); }
+      if (b[0] > 0) { vertex(a, t0); vertex(b, t1); vertex(b, t0); }
+    }
+  }
+  return data;
+}
+// Profile points on an arc of radius r about [0, zc], from angle `from` to `to` (radians up from the equator).
+function arc(r, zc, from, to, steps) {
+  const points = [];
+  for (let k = 0; k <= steps; k++) {
+    const phi = from + ((to - from) * k) / steps;
+    const c = Math.abs(Math.cos(phi)) < 1e-9 ? 0 : Math.cos(phi);  // the poles exactly on the axis
+    points.push([r * c, zc + r * Math.sin(phi), c, Math.sin(phi)]);
+  }
+  return points;
+}
+const MESH_BUILDERS = {
+  box: (halfSizes) => boxMesh(halfSizes),
+  sphere: ([r]) => latheMesh(arc(1, 0, -Math.PI / 2, Math.PI / 2, 2 * QUARTER), [r, r, r]),
+  ellipsoid: (radii) => latheMesh(arc(1, 0, -Math.PI / 2, Math.PI / 2, 2 * QUARTER), radii),
+  // Radius r, half-length h of the straight part along z; hemispheres beyond both ends.
+  capsule: ([r, h]) => latheMesh([...arc(r, -h, -Math.PI / 2, 0, QUARTER), ...arc(r, h, 0, Math.PI / 2, QUARTER)]),
+  cylinder: ([r, h]) => latheMesh([[0, -h, 0, -1], [r, -h, 0, -1], [r, -h, 1, 0], [r, h, 1, 0], [r, h, 0, 1],
+    [0, h, 0, 1]]),
+};
 
 // ---- WebGL ---------------------------------------------------------------------------------------------
 const canvas = document.getElementById("view");
 const gl = canvas.getContext("webgl", { xrCompatible: true, antialias: true });
-let program = null, uniforms = {};
+let program = null;
+const uniforms = {}, attributes = {};
+// The page's own marks, made at set-up: the end-effector target and the controller in the user's hand.
+let marks = null;
+const TARGET_MARK = 0, CONTROLLER_MARK = 1;
+// The model's geoms, made at each hello: their meshes, colours, and which are see-through (drawn last).
+let modelGeoms = null;
 
 function fail(message) {
   status.error = message;
-  const box = document.getElementById("webgl-error");
+  const box = document.getElementById("page-error");
   box.textContent = message;
   box.hidden = false;
 }
@@ -96,27 +157,12 @@ function setupWebGL() {
   if (!gl.getProgramParameter(program, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(program));
   for (const name of ["uProjection", "uView", "uModel", "uColor", "uLight", "uFrame"])
     uniforms[name] = gl.getUniformLocation(program, name);
-  // The unit cube [-1, 1]^3: 6 faces x 2 triangles, a normal per face.
-  const data = [];
-  for (let axis = 0; axis < 3; axis++)
-    for (const sign of [-1, 1]) {
-      const n = [0, 0, 0]; n[axis] = sign;
-      const u = [0, 0, 0]; u[(axis + 1) % 3] = 1;
-      const v = [0, 0, 0]; v[(axis + 2) % 3] = 1;
-      const corner = (a, b) => [0, 1, 2].map((k) => n[k] + a * u[k] + b * v[k]);
-      const quad = sign > 0 ? [[-1, -1], [1, -1], [1, 1], [-1, -1], [1, 1], [-1, 1]]
-                            : [[-1, -1], [1, 1], [1, -1], [-1, -1], [-1, 1], [1, 1]];
-      for (const [a, b] of quad) data.push(...corner(a, b), ...n);
-    }
-  const buffer = gl.createBuffer();
-  gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
-  gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(data), gl.STATIC_DRAW);
   gl.useProgram(program);
-  const position = gl.getAttribLocation(program, "aPosition"), normal = gl.getAttribLocation(program, "aNormal");
-  gl.enableVertexAttribArray(position);
-  gl.vertexAttribPointer(position, 3, gl.FLOAT, false, 24, 0);
-  gl.enableVertexAttribArray(normal);
-  gl.vertexAttribPointer(normal, 3, gl.FLOAT, false, 24, 12);
+  attributes.position = gl.getAttribLocation(program, "aPosition");
+  attributes.normal = gl.getAttribLocation(program, "aNormal");
+  gl.enableVertexAttribArray(attributes.position);
+  gl.enableVertexAttribArray(attributes.normal);
+  marks = uploadMeshes([boxMesh([0.006, 0.006, 0.006]), boxMesh([0.015, 0.015, 0.05])]);
   gl.enable(gl.DEPTH_TEST);
   gl.enable(gl.CULL_FACE);
   gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
@@ -130,51 +176,82 @@ else {
   try { setupWebGL(); } catch (error) { fail(`WebGL set-up failed: ${error.message}`); }
 }
 
-function box(model, color) {
-  gl.uniformMatrix4fv(uniforms.uModel, false, model);
-  gl.uniform4fv(uniforms.uColor, color);
-  gl.drawArrays(gl.TRIANGLES, 0, 36);
+// One vertex buffer for a list of meshes, and each mesh's range in it: one draw call per mesh.
+function uploadMeshes(meshes) {
+  const data = [], parts = [];
+  for (const mesh of meshes) {
+    parts.push({ first: data.length / 6, count: mesh.length / 6 });
+    for (const value of mesh) data.push(value);
+  }
+  const buffer = gl.createBuffer();
+  gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
+  gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(data), gl.STATIC_DRAW);
+  return { buffer, parts };
 }
 
-const GREY = [0.8, 0.8, 0.82, 1], DARK = [0.35, 0.36, 0.4, 1], YELLOW = [1, 0.85, 0.2, 1];
+function useMeshes(meshes) {
+  gl.bindBuffer(gl.ARRAY_BUFFER, meshes.buffer);
+  gl.vertexAttribPointer(attributes.position, 3, gl.FLOAT, false, 24, 0);
+  gl.vertexAttribPointer(attributes.normal, 3, gl.FLOAT, false, 24, 12);
+}
 
-// Everything of the sim, in sim coordinates (uView carries XR_FROM_SIM).
+function drawMesh(part, model, color) {
+  gl.uniformMatrix4fv(uniforms.uModel, false, model);
+  gl.uniform4fv(uniforms.uColor, color);
+  gl.drawArrays(gl.TRIANGLES, part.first, part.count);
+}
+
+function buildModelGeoms(geoms) {
+  const meshes = geoms.map((geom, k) => {
+    const build = MESH_BUILDERS[geom.shape];
+    if (!build) throw new Error(`geom ${k} (body ${geom.body}) is a ${geom.shape}, which this page cannot draw`);
+    return build(geom.size);
+  });
+  if (modelGeoms) gl.deleteBuffer(modelGeoms.meshes.buffer);  // a reconnect's hello replaces the last one's
+  const indices = geoms.map((_, k) => k);
+  modelGeoms = {
+    meshes: uploadMeshes(meshes),
+    colors: geoms.map((geom) => geom.rgba),
+    opaque: indices.filter((k) => geoms[k].rgba[3] >= 1),
+    seeThrough: indices.filter((k) => geoms[k].rgba[3] < 1),
+  };
+}
+
+const YELLOW = [1, 0.85, 0.2, 1];
+const modelMatrix = new Float32Array(16);
+
+// Everything of the sim, in sim coordinates (uView carries XR_FROM_SIM): each geom where the sim has it.
 function drawSim(scene) {
-  const hello = status.hello;
-  box(pose(hello.table.center, NO_ROTATION, hello.table.half), [0.55, 0.5, 0.45, 1]);
-  box(pose([-0.6, 0, 0.05], NO_ROTATION, [0.07, 0.07, 0.05]), DARK);
-  if (!scene) return;
-  const [x, y, z] = scene.ee, hand = [x, y, z + 0.075], shoulder = [-0.6, 0, 0.36];
-  box(segment([-0.6, 0, 0.1], shoulder, 0.045), GREY);
-  box(segment(shoulder, [x, y, z + 0.2], 0.04), GREY);
-  box(segment([x, y, z + 0.2], hand, 0.03), GREY);
-  box(pose(hand, NO_ROTATION, [0.02, 0.09, 0.025]), GREY);
-  for (const side of [-1, 1]) box(pose([x, y + side * (scene.width / 2 + 0.006), z + 0.02], NO_ROTATION,
-    [0.01, 0.006, 0.03]), DARK);
-  box(pose(scene.target, NO_ROTATION, [0.006, 0.006, 0.006]), YELLOW);
-  const h = hello.cube_half;
-  scene.objects.forEach((o, k) => box(pose(o.slice(0, 3), o.slice(3, 7), [h, h, h]), hello.object_colors[k]));
-  // Goal markers last, see-through, without hiding what is behind them.
+  const { meshes, colors, opaque, seeThrough } = modelGeoms, poses = scene.geoms;
+  useMeshes(meshes);
+  for (const k of opaque) drawMesh(meshes.parts[k], setPose(modelMatrix, poses[k]), colors[k]);
+  useMeshes(marks);
+  const [x, y, z] = scene.target;
+  drawMesh(marks.parts[TARGET_MARK], setPose(modelMatrix, [x, y, z, 1, 0, 0, 0]), YELLOW);
+  // See-through geoms (the goal markers) last, without hiding what is behind them.
+  useMeshes(meshes);
   gl.enable(gl.BLEND);
   gl.depthMask(false);
-  scene.goals.forEach((g, k) => box(pose(g, NO_ROTATION, [h, h, h]), [...hello.object_colors[k].slice(0, 3), 0.35]));
+  for (const k of seeThrough) drawMesh(meshes.parts[k], setPose(modelMatrix, poses[k]), colors[k]);
   gl.depthMask(true);
   gl.disable(gl.BLEND);
+  status.geomsDrawn = opaque.length + seeThrough.length;
 }
 
 function drawFrame(projection, view) {
   gl.uniformMatrix4fv(uniforms.uProjection, false, projection);
   gl.uniformMatrix4fv(uniforms.uFrame, false, XR_FROM_SIM);
-  if (status.hello) {
+  if (modelGeoms && status.scene) {
     gl.uniformMatrix4fv(uniforms.uView, false, multiply(view, XR_FROM_SIM));
     drawSim(status.scene);
   }
   if (status.xr) {  // the controller in the user's hand (in the page's frame), orange while the clutch is held
-    gl.uniformMatrix4fv(uniforms.uFrame, false, pose([0, 0, 0], NO_ROTATION, [1, 1, 1]));
+    gl.uniformMatrix4fv(uniforms.uFrame, false, IDENTITY);
     gl.uniformMatrix4fv(uniforms.uView, false, view);
-    const [qx, qy, qz, qw] = controller.quat;
+    const [px, py, pz] = controller.pos, [qx, qy, qz, qw] = controller.quat;
     const color = controller.clutch ? [1, 0.55, 0.1, 1] : [0.3, 0.8, 1, 1];
-    box(pose(controller.pos, [qw, qx, qy, qz], [0.015, 0.015, 0.05]), color);
+    useMeshes(marks);
+    drawMesh(marks.parts[CONTROLLER_MARK], setPose(modelMatrix, [px, py, pz, qw, qx, qy, qz]), color);
   }
   status.framesDrawn += 1;
 }
@@ -258,7 +335,12 @@ function connect() {
   socket.onopen = () => { status.connected = status.everConnected = true; };
   socket.onmessage = (event) => {
     const message = JSON.parse(event.data);
-    if (message.type === "hello") status.hello = message;
+    if (message.type === "hello") {
+      status.hello = message;
+      if (status.webgl) {
+        try { buildModelGeoms(message.geoms); } catch (error) { fail(`the scene cannot be drawn: ${error.message}`); }
+      }
+    }
     else if (message.type === "scene") { status.scene = message; status.scenesReceived += 1; }
   };
   socket.onclose = () => { status.connected = false; setTimeout(connect, 1000); };
@@ -287,7 +369,7 @@ function updatePanel() {
     : token ? "not connected (server down or wrong token?)" : status.error;
   c.className = status.connected ? "good" : "bad";
   const s = status.scene, h = status.hello;
-  panel("task").textContent = h ? `task: ${h.task} · sim ${h.sim_rate_hz} Hz` +
+  panel("task").textContent = h ? `task: ${h.task} · sim ${h.sim_rate_hz} Hz · ${h.geoms.length} geoms` +
     (h.accept_input ? "" : " · view only: another device drives") : "";
   panel("state").textContent = s ? `${s.finished ? "finished" : s.recording ? "recording" : "waiting for the clutch"}` +
     ` · clutch ${s.clutch ? "held" : "released"} · gripper ${controller.grip > 0.5 ? "closed" : "open"}` +
