@@ -1,9 +1,10 @@
-"""Drive the teleop page in headless Chromium over the DevTools protocol: its tests and its README screenshot.
+"""Drive the teleop page in headless Chromium over the DevTools protocol: its tests, README screenshot and benchmark.
 
-Chromium runs with exactly ``--headless --no-sandbox --disable-gpu
+Chromium runs with ``--headless --no-sandbox --disable-gpu
 --disable-background-networking`` (WebGL then runs on SwiftShader, on the
-CPU), a free remote-debugging port and a throw-away profile; the page's
-mouse/keyboard fallback stands in for the headset.
+CPU), a free remote-debugging port and a throw-away profile, plus whatever
+``extra_flags`` a caller adds (the benchmark lifts the 60 Hz frame clock);
+the page's mouse/keyboard fallback stands in for the headset.
 """
 
 from __future__ import annotations
@@ -40,13 +41,16 @@ def chromium_binary() -> str:
 class HeadlessChromium:
     """One headless Chromium showing ``url``; a context manager that always kills it."""
 
-    def __init__(self, url: str, width: int = 1280, height: int = 800, timeout: float = 30.0):
+    def __init__(
+        self, url: str, width: int = 1280, height: int = 800, timeout: float = 30.0, extra_flags: tuple[str, ...] = ()
+    ):
         self.profile = tempfile.mkdtemp(prefix="teleop-chromium-")
         port = free_port()
         self.process = subprocess.Popen(
             [
                 chromium_binary(),
                 *CHROMIUM_FLAGS,
+                *extra_flags,
                 f"--remote-debugging-port={port}",
                 f"--user-data-dir={self.profile}",
                 url,
