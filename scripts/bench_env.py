@@ -19,6 +19,7 @@ import os
 import statistics
 import time
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import gymnasium as gym
 import mujoco
@@ -134,14 +135,37 @@ def panda_gym_rate(task: str, steps: int) -> float | None:
     return rate
 
 
+def gym_only(tasks: list[str], repeats: int) -> None:
+    import torchrl_demoaug
+
+    print(f"library: {Path(torchrl_demoaug.__file__).parents[1]}; medians of {repeats} interleaved repeats\n")
+    print("| task | Gymnasium N=1 | physics | Gymnasium/physics cost |\n|---|---|---|---|")
+    for task in tasks:
+        bench, rates, physics = GymEpisodeBench(task), [], []
+        for _ in range(repeats):
+            rates.append(bench.env_rate())
+            physics.append(bench.physics_rate())
+        cost = statistics.median(p / e for p, e in zip(physics, rates))
+        print(f"| {task} | {statistics.median(rates):,.0f} | {statistics.median(physics):,.0f} | {cost:.2f} |")
+        bench.close()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--tasks", nargs="+", default=["push", "pick_and_place", "stack"])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--batch", type=int, default=64)
+    parser.add_argument(
+        "--gym-only",
+        action="store_true",
+        help="only the Gymnasium env against its physics (e.g. to compare two checkouts: PYTHONPATH=<checkout>)",
+    )
     args = parser.parse_args()
     torch.set_num_threads(1)
     cores = os.cpu_count() or 1
+    if args.gym_only:
+        gym_only(args.tasks, args.repeats)
+        return
 
     print(f"machine: {cores} cores; medians of {args.repeats} interleaved repeats\n")
     print(
