@@ -6,7 +6,13 @@ from torchrl_demoaug.envs import PandaEnv, TaskSimulation
 from torchrl_demoaug.envs.layout import block_entries, block_position
 from torchrl_demoaug.learner.factories import randomization_of
 from torchrl_demoaug.robot import EE_STEP
-from torchrl_demoaug.sim.randomization import PRESETS, Randomization, preset
+from torchrl_demoaug.sim.randomization import (
+    NOMINAL_CUBE_TABLE_FRICTION,
+    NOMINAL_FINGER_CUBE_FRICTION,
+    PRESETS,
+    Randomization,
+    preset,
+)
 from torchrl_demoaug.tasks import make_task
 
 
@@ -42,6 +48,17 @@ def test_draws_are_reproducible_and_differ_between_worlds():
     first = a.draws[0].cube_table_friction
     a.reset(np.array([True, False, False, False]))
     assert a.draws[0].cube_table_friction != first and a.draws[1].cube_table_friction == frictions[1]
+
+
+def test_nominal_frictions_are_the_mjcfs():
+    # A randomisation that leaves friction alone writes these values into every world's model.
+    model = TaskSimulation(make_task("stack"), 1, seed=0).model
+    assert model.geom("table").friction[0] == NOMINAL_CUBE_TABLE_FRICTION
+    assert all(model.geom(f"object{k}/geom").friction[0] == NOMINAL_CUBE_TABLE_FRICTION for k in (0, 1))
+    assert model.geom("panda/left_pad").friction[0] == NOMINAL_FINGER_CUBE_FRICTION
+    sim = TaskSimulation(make_task("push"), 1, seed=0, randomization={"cube_mass_scale": (0.9, 1.1)})
+    sim.reset()
+    assert sim.worlds.models[0].geom("table").friction[0] == NOMINAL_CUBE_TABLE_FRICTION
 
 
 def test_physical_parameters_land_in_each_worlds_model():

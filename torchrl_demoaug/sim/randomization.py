@@ -35,8 +35,10 @@ import numpy as np
 
 Range = tuple[float, float]
 
-# Nominal values of the MJCF (mjcf/scene.xml, mjcf/cube.xml, mjcf/panda.xml).
-NOMINAL_CUBE_TABLE_FRICTION = 0.5
+# Nominal values of the MJCF (mjcf/scene.xml, mjcf/cube.xml, mjcf/panda.xml); a draw of a factor left
+# alone writes these back, so they must be the MJCF's (tests/test_randomization.py checks). Cube-table
+# 0.25: PyBullet's combined cube-table friction in panda-gym (mjcf/scene.xml, docs/ENVIRONMENTS.md).
+NOMINAL_CUBE_TABLE_FRICTION = 0.25
 NOMINAL_FINGER_CUBE_FRICTION = 1.0
 MAX_LATENCY_STEPS = 10
 
@@ -46,7 +48,7 @@ class Randomization:
     """Ranges ``(min, max)`` of each randomised factor (see the module docstring)."""
 
     # Sliding friction of cube-table contacts (and cube-cube ones): the table's and the cubes' geoms
-    # get the draw. None: the MJCF's 0.5.
+    # get the draw. None: the MJCF's 0.25.
     cube_table_friction: Range | None = None
     # Sliding friction of the finger pads. MuJoCo takes the larger of two geoms' frictions, so a
     # finger-cube contact has max(this draw, the cube-table draw): keep this range above that one.
@@ -160,9 +162,10 @@ FACTORS = tuple(f.name for f in fields(Randomization))
 
 PRESETS: dict[str, Randomization] = {
     "none": Randomization(),
-    # Small spreads around the twin: half of paper_hardware's, latency at most one step.
+    # Small spreads around the twin: half of paper_hardware's, latency at most one step; cube-table
+    # friction +-20 % around the MJCF's 0.25.
     "light": Randomization(
-        cube_table_friction=(0.4, 0.6),
+        cube_table_friction=(0.2, 0.3),
         finger_cube_friction=(0.85, 1.15),
         cube_mass_scale=(0.95, 1.05),
         cube_size_scale=(0.9938, 1.0062),
@@ -177,7 +180,8 @@ PRESETS: dict[str, Randomization] = {
     # What a real cell as docs/HARDWARE.md describes it may differ from the twin by.
     "paper_hardware": Randomization(
         # Not measured on the cell: sliding friction of printed or wooden blocks on a laminate
-        # table lies around 0.3-0.7 in engineering tables; the MJCF has 0.5 (panda-gym's value).
+        # table lies around 0.3-0.7 in engineering tables; the MJCF has 0.25 (what panda-gym's
+        # PyBullet scene has), below this range: a real table holds a dragged block harder.
         cube_table_friction=(0.3, 0.7),
         # Not measured: the Franka Hand's fingertips on the block; kept above the cube-table range
         # (see the field's comment); the MJCF's rubber pads have 1.0.
