@@ -26,10 +26,16 @@
         <geom rgba="0.25 0.25 0.25 1"/>
       </default>
       <default class="finger_pad">
-        <!-- Soft rubber pads: high friction and torsional friction (condim 4) so a
-             grasped cube neither slides nor spins out of the hand. -->
+        <!-- Rubber pads: high friction and torsional friction (condim 4) so a
+             grasped cube neither slides nor spins out of the hand.
+             PAD_CONTACT_STIFFNESS, solref 0.004: the stiffest contact MuJoCo keeps stable
+             at the 2 ms step (time constant 2 steps). panda-gym's finger links carry contact
+             stiffness 30000 N/m and damping 1000 N s/m (getDynamicsInfo), a time constant of
+             about 2 ms for a 1 kg cube; the softer 0.01 let closing pads squeeze a cube out
+             sideways once the table friction is PyBullet's 0.25 (pick-and-place without noise
+             0.934, now 0.996; scripts/bench_contact.py, docs/BENCHMARKS.md). -->
         <geom type="box" size="0.01 0.006 0.025" pos="0 0.006 0.03" condim="4"
-              friction="1.0 0.01 0.0001" solref="0.01 1" solimp="0.95 0.99 0.001"
+              friction="1.0 0.01 0.0001" solref="0.004 1" solimp="0.95 0.99 0.001"
               rgba="0.25 0.25 0.25 1"/>
       </default>
     </default>

@@ -28,7 +28,8 @@
          a 1 kg cube slides at 2.5 N, scripts/bench_contact.py); MuJoCo takes the larger of two
          geoms' frictions, so both geoms carry the product. At 0.5 the top-face drag of a push tipped
          the cube (the drag at the top edge against 0.5 (m g + N) at the bottom is just what tips a
-         cube): push_drag's augmentation share 0.40 -> 0.74 (docs/ENVIRONMENTS.md, docs/BENCHMARKS.md). -->
+         cube): push_drag's augmentation share at the training settings 0.40 -> 0.74 (128 attempts;
+         docs/ENVIRONMENTS.md, docs/BENCHMARKS.md). -->
     <geom name="table" type="box" size="0.55 0.35 0.2" pos="-0.3 0 -0.2" material="table" friction="0.25 0.005 0.0001"/>
     <frame name="robot_base" pos="-0.6 0 0"/>
     <camera name="front" pos="0.5 -0.6 0.5" xyaxes="0.695 0.719 0 -0.332 0.322 0.887" fovy="50"/>

@@ -13,7 +13,8 @@ frictions so that its products are what MuJoCo used before the change.
 Each variant sets every contact parameter it names explicitly on top of the
 MJCF in mjcf/ (so the table means the same whatever the checked-out MJCF
 says): the sliding / torsional friction of the table, the cubes and the
-finger pads, the cubes' condim, the friction cone and impratio. MuJoCo
+finger pads, the pads' contact stiffness (solref), the cubes' condim, the
+friction cone and impratio. MuJoCo
 combines two geoms' frictions by taking the larger (equal priorities);
 PyBullet multiplies the two bodies' lateral frictions (btManifoldResult's
 combined friction), which the --friction table measures on both engines:
@@ -38,13 +39,13 @@ from collections.abc import Iterator
 import mujoco
 import numpy as np
 
-import torchrl_demoaug.sim.mjcf as mjcf
 from torchrl_demoaug.demos.augment import DemoAugmenter
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.oculus import load_shipped
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.envs.layout import ROBOT_OBS_DIM
 from torchrl_demoaug.oracles import ScriptedPolicy
+from torchrl_demoaug.sim import mjcf
 from torchrl_demoaug.tasks import make_task
 
 # The MJCF before the contact change (commit 7dc5021): MuJoCo's max rule on panda-gym's per-body values.
@@ -52,6 +53,7 @@ BEFORE = {
     "table_friction": (0.5, 0.005, 0.0001),
     "cube_friction": (0.5, 0.005, 0.0001),
     "pad_friction": (1.0, 0.01, 0.0001),
+    "pad_solref": (0.01, 1.0),
     "cube_condim": 4,
     "cone": "elliptic",
     "impratio": 10.0,
@@ -83,6 +85,16 @@ VARIANTS = {
     "cube condim 3": _variant(cube_condim=3),
     "pyramidal cone": _variant(cone="pyramidal", impratio=1.0),
     "elliptic, impratio 1": _variant(impratio=1.0),
+    "pad solref 0.004": _variant(pad_solref=(0.004, 1.0)),
+    "table+cube 0.25, pad solref 0.004": _variant(
+        table_friction=(0.25, 0.005, 0.0001), cube_friction=(0.25, 0.005, 0.0001), pad_solref=(0.004, 1.0)
+    ),
+    "pybullet sliding, pad solref 0.004": _variant(
+        table_friction=(0.25, 0.005, 0.0001),
+        cube_friction=(0.25, 0.005, 0.0001),
+        pad_friction=(0.5, 0.01, 0.0001),
+        pad_solref=(0.004, 1.0),
+    ),
     "after": None,  # the MJCF as checked out (filled in below)
 }
 
@@ -95,6 +107,7 @@ def _set(spec: mujoco.MjSpec, file_name: str, v: dict) -> None:
     elif file_name == "panda.xml":
         for pad in ("left_pad", "right_pad"):
             spec.geom(pad).friction = v["pad_friction"]
+            spec.geom(pad).solref = v["pad_solref"]
     elif file_name == "cube.xml":
         spec.geom("geom").friction = v["cube_friction"]
         spec.geom("geom").condim = v["cube_condim"]
@@ -119,7 +132,7 @@ def contact_variant(v: dict | None) -> Iterator[None]:
 
 
 def describe_model(model: mujoco.MjModel) -> dict:
-    g = lambda name: model.geom(name)  # noqa: E731
+    g = lambda name: model.geom(name)
     cone = "elliptic" if model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC else "pyramidal"
     return {
         "table_friction": tuple(g("table").friction),
@@ -221,7 +234,7 @@ def pybullet_values() -> dict | None:
     env.reset(seed=0)
     sim = env.unwrapped.sim
     client = sim.physics_client
-    info = lambda body, link: client.getDynamicsInfo(sim._bodies_idx[body], link)  # noqa: E731
+    info = lambda body, link: client.getDynamicsInfo(sim._bodies_idx[body], link)
     finger = env.unwrapped.robot.fingers_indices[0]
     values = {
         "table": info("table", -1),
@@ -230,8 +243,10 @@ def pybullet_values() -> dict | None:
     }
     env.close()
     # getDynamicsInfo: mass, lateral friction, inertia, ..., restitution, rolling, spinning, contact damping, stiffness
-    return {k: {"mass": d[0], "lateral": d[1], "rolling": d[6], "spinning": d[7], "damping": d[8], "stiffness": d[9]}
-            for k, d in values.items()}
+    return {
+        k: {"mass": d[0], "lateral": d[1], "rolling": d[6], "spinning": d[7], "damping": d[8], "stiffness": d[9]}
+        for k, d in values.items()
+    }
 
 
 def friction_table(variants: list[str]) -> None:
@@ -242,7 +257,9 @@ def friction_table(variants: list[str]) -> None:
         for k, d in pb.items():
             print(f"- {k}: " + ", ".join(f"{n} {x}" for n, x in d.items()))
         print()
-    print("| engine / variant | cube-table sliding (measured: F / m g) | finger-cube sliding | cube-table torsional | finger-cube torsional |")
+    print(
+        "| engine / variant | cube-table sliding (measured: F / m g) | finger-cube sliding | cube-table torsional | finger-cube torsional |"
+    )
     print("|---|---|---|---|---|")
     force = pybullet_sliding_force()
     if force is not None:
@@ -342,17 +359,26 @@ def main() -> None:
     parser.add_argument("--process", default="authors", help="noise process (training: authors)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--friction", action="store_true", help="only the per-pair friction table")
-    parser.add_argument("--pybullet", nargs="*", default=[], choices=list(PYBULLET_VARIANTS),
-                        help="also run the follower in panda-gym (the bench extra) in these variants")
-    parser.add_argument("--oracle", type=int, default=0, help="also the scripted oracle's success over this many episodes (seed 11)")
+    parser.add_argument(
+        "--pybullet",
+        nargs="*",
+        default=[],
+        choices=list(PYBULLET_VARIANTS),
+        help="also run the follower in panda-gym (the bench extra) in these variants",
+    )
+    parser.add_argument(
+        "--oracle", type=int, default=0, help="also the scripted oracle's success over this many episodes (seed 11)"
+    )
     args = parser.parse_args()
 
     if args.friction:
         friction_table(args.variants)
         return
     if args.attempts > 0:
-        print(f"augmentation success share, {args.attempts} attempts per cell, gripper scale {args.scale}, "
-              f"noise {args.process}, seed {args.seed} (+- standard error)\n")
+        print(
+            f"augmentation success share, {args.attempts} attempts per cell, gripper scale {args.scale}, "
+            f"noise {args.process}, seed {args.seed} (+- standard error)\n"
+        )
         print("| variant | " + " | ".join(args.demos) + " |")
         print("|---|" + "---|" * len(args.demos))
         for name in args.variants:
