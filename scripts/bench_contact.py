@@ -196,18 +196,31 @@ def mujoco_sliding_force(v: dict | None, mass: float = 1.0) -> float:
     return float("nan")
 
 
-def pybullet_sliding_force() -> float | None:
+@contextlib.contextmanager
+def panda_gym_push() -> Iterator:
+    """panda-gym's push env, reset with seed 0 (None without the ``bench`` extra); closed afterwards."""
     try:
         import gymnasium as gym
         import panda_gym  # noqa: F401
-        import pybullet
     except ImportError:
-        return None
+        yield None
+        return
     env = gym.make("PandaPush-v3")
     env.reset(seed=0)
-    sim = env.unwrapped.sim
-    client, body = sim.physics_client, sim._bodies_idx["object"]
     try:
+        yield env
+    finally:
+        env.close()
+
+
+def pybullet_sliding_force() -> float | None:
+    with panda_gym_push() as env:
+        if env is None:
+            return None
+        import pybullet
+
+        sim = env.unwrapped.sim
+        client, body = sim.physics_client, sim._bodies_idx["object"]
         for force in np.arange(0.5, 8.0, 0.05):
             client.resetBasePositionAndOrientation(body, [0, 0, 0.02], [0, 0, 0, 1])
             client.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0])
@@ -219,29 +232,22 @@ def pybullet_sliding_force() -> float | None:
                 client.stepSimulation()
             if client.getBasePositionAndOrientation(body)[0][0] - x0 > 1e-3:
                 return float(force)
-    finally:
-        env.close()
     return float("nan")
 
 
 def pybullet_values() -> dict | None:
-    try:
-        import gymnasium as gym
-        import panda_gym  # noqa: F401
-    except ImportError:
-        return None
-    env = gym.make("PandaPush-v3")
-    env.reset(seed=0)
-    sim = env.unwrapped.sim
-    client = sim.physics_client
-    info = lambda body, link: client.getDynamicsInfo(sim._bodies_idx[body], link)
-    finger = env.unwrapped.robot.fingers_indices[0]
-    values = {
-        "table": info("table", -1),
-        "cube": info("object", -1),
-        "finger": info("panda", int(finger)),
-    }
-    env.close()
+    with panda_gym_push() as env:
+        if env is None:
+            return None
+        sim = env.unwrapped.sim
+        client = sim.physics_client
+        info = lambda body, link: client.getDynamicsInfo(sim._bodies_idx[body], link)  # noqa: E731
+        finger = env.unwrapped.robot.fingers_indices[0]
+        values = {
+            "table": info("table", -1),
+            "cube": info("object", -1),
+            "finger": info("panda", int(finger)),
+        }
     # getDynamicsInfo: mass, lateral friction, inertia, ..., restitution, rolling, spinning, contact damping, stiffness
     return {
         k: {"mass": d[0], "lateral": d[1], "rolling": d[6], "spinning": d[7], "damping": d[8], "stiffness": d[9]}
