@@ -241,7 +241,7 @@ def pybullet_values() -> dict | None:
             return None
         sim = env.unwrapped.sim
         client = sim.physics_client
-        info = lambda body, link: client.getDynamicsInfo(sim._bodies_idx[body], link)  # noqa: E731
+        info = lambda body, link: client.getDynamicsInfo(sim._bodies_idx[body], link)
         finger = env.unwrapped.robot.fingers_indices[0]
         values = {
             "table": info("table", -1),
