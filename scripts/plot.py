@@ -128,6 +128,7 @@ def first_reaching(reference: dict[str, np.ndarray], threshold: float) -> str:
     return f"{int(reference['episodes'][reached[0]]):,} episodes" if len(reached) else "not reached"
 
 
+X_LABELS = {"epoch": "epoch", "episodes": "episodes", "env_steps": "env steps", "wall_clock_s": "wall clock (s)"}
 Y_LABELS = {
     "eval_success": "success rate (deterministic policy)",
     "train_success": "success rate (training episodes, with exploration)",
@@ -155,7 +156,7 @@ def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, re
         draw_mean_and_band(ax, reference[x_key][:n], reference["mean"][:n], reference["std"][:n],
                            f"{reference_label} ({reference['seeds']} seeds)", line="--", color="k", alpha=0.1)
         ax.set_xlim(right=x_end)
-    ax.set_xlabel({"epoch": "epoch", "episodes": "episodes", "env_steps": "env steps"}[x_key])
+    ax.set_xlabel(X_LABELS[x_key])
     ax.set_ylabel(Y_LABELS[y_key])
     ax.set_ylim(-0.02, 1.02)
     ax.set_title(title)
@@ -170,7 +171,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("roots", nargs="+", type=Path)
     parser.add_argument("--out", type=Path, default=Path("learning_curves.png"))
-    parser.add_argument("--x", dest="x_key", choices=["epoch", "episodes", "env_steps"], default="epoch")
+    parser.add_argument("--x", dest="x_key", choices=list(X_LABELS), default="epoch",
+                        help="wall_clock_s: each run's own training time (on a shared machine, as its provenance says)")
     parser.add_argument("--y", dest="y_key", choices=list(Y_LABELS), default="eval_success",
                         help="curve to draw; the printed table is always the deterministic evaluation")
     parser.add_argument("--threshold", type=float, default=0.8)
@@ -185,8 +187,9 @@ def main() -> None:
     args = parser.parse_args()
     reference = None
     if args.reference is not None:
-        if args.x_key == "epoch":
-            parser.error("--reference needs --x episodes or --x env_steps: the two codes' epochs differ in size")
+        if args.x_key not in ("episodes", "env_steps"):
+            parser.error("--reference needs --x episodes or --x env_steps: the two codes' epochs differ in size, "
+                         "and the reference has no wall clock of this machine")
         if args.y_key != "eval_success":
             parser.error("--reference is another code's evaluation success: draw it with --y eval_success")
         if not args.reference.is_file():

@@ -33,10 +33,12 @@ def test_table_reports_the_first_epoch_the_seed_mean_reaches_the_threshold(tmp_p
     assert (tmp_path / "curves.png").stat().st_size > 0
 
 
-def test_training_success_curves_and_an_empty_directory(tmp_path):
+def test_training_success_and_wall_clock_curves_and_an_empty_directory(tmp_path):
     write_run(tmp_path / "s0", "push", [0.1, 0.2])
     run_plot(str(tmp_path), "--y", "train_success", "--x", "episodes", "--out", str(tmp_path / "train.png"))
     assert (tmp_path / "train.png").is_file()
+    run_plot(str(tmp_path), "--x", "wall_clock_s", "--out", str(tmp_path / "clock.png"))
+    assert (tmp_path / "clock.png").is_file()
     empty = tmp_path / "empty"
     empty.mkdir()
     failed = run_plot(str(empty), check=False)
@@ -54,12 +56,14 @@ def test_a_reference_is_drawn_on_the_episode_axis_and_its_threshold_epoch_report
     assert (tmp_path / "ref.png").is_file()
 
 
-def test_a_reference_on_the_epoch_axis_or_with_bad_columns_is_refused(tmp_path):
+def test_a_reference_on_the_epoch_or_wall_clock_axis_or_with_bad_columns_is_refused(tmp_path):
     write_run(tmp_path / "runs" / "s0", "push", [0.1])
     reference = tmp_path / "reference.csv"
     reference.write_text("epoch,seed_a\n0,0.0\n")
     failed = run_plot(str(tmp_path / "runs"), "--reference", str(reference), check=False)
     assert failed.returncode != 0 and "needs --x episodes" in failed.stderr
+    failed = run_plot(str(tmp_path / "runs"), "--x", "wall_clock_s", "--reference", str(reference), check=False)
+    assert failed.returncode != 0 and "no wall clock of this machine" in failed.stderr
     reference.write_text("round,seed_a\n0,0.0\n")
     failed = run_plot(str(tmp_path / "runs"), "--x", "episodes", "--reference", str(reference), check=False)
     assert failed.returncode != 0 and "needs an 'epoch' column" in failed.stderr
