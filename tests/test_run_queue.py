@@ -1,0 +1,57 @@
+"""scripts/run_queue.py: results runs started, shared demo buffers made once, finished runs filed, done ones skipped."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+import run_queue
+
+
+def test_unknown_presets_and_bad_seeds_are_refused():
+    with pytest.raises(SystemExit, match="no preset conf/exp/push_dragg.yaml; known: .*push_drag"):
+        run_queue.parse_arm("push_dragg:0")
+    with pytest.raises(SystemExit, match="seeds must be integers"):
+        run_queue.parse_arm("push_drag:0,one")
+    assert run_queue.parse_arm("push_drag:0,2") == ("push_drag", [0, 2])
+
+
+def test_the_shared_demo_buffer_is_made_with_the_runs_settings(tmp_path):
+    cfg = run_queue.arm_config("push_drag", ["demo.n_episodes=300"])
+    buffer, command = run_queue.demo_buffer_command(cfg, tmp_path)
+    assert buffer == tmp_path / "demo_buffers" / "push_push_drag_300_authors_g0.3" / "buffer"
+    for setting in ("task=push", "demo.name=push_drag", "n_episodes=300", "gripper_action_scale=0.3",
+                    "noise.process=authors", "noise.sigma=[0.0,0.3]"):
+        assert setting in command
+    assert run_queue.demo_buffer_command(run_queue.arm_config("push_baseline", []), tmp_path) is None
+
+
+def queue(tmp_path: Path, *args: str) -> str:
+    env = {**os.environ, "WANDB_MODE": "offline", "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "run_queue.py"), *args, "--root", str(tmp_path / "runs"),
+         "--into", str(tmp_path / "results"), "--", "scale=ci", "epochs=1", "logger.wandb=false", "video_every=0",
+         "demo.n_episodes=16"],
+        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900, check=False,
+    )
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-4000:]
+    return result.stdout
+
+
+def test_a_demo_arm_runs_reads_its_shared_buffer_is_filed_and_is_skipped_next_time(tmp_path):
+    out = queue(tmp_path, "push_drag:0")
+    assert "making the demo buffer" in out and "done push_drag seed 0" in out
+    record = tmp_path / "results" / "push" / "push_drag" / "seed0"
+    assert json.loads((record / "provenance.json").read_text())["status"] == "complete"
+    assert json.loads((record / "demo_buffer.json").read_text())["n_episodes"] == 16
+    config = (tmp_path / "runs" / "push" / "push_drag" / "seed0" / "train_config.yaml").read_text()
+    assert "torch_threads: 1" in config and "push_push_drag_16_authors_g0.3/buffer" in config
+
+    again = queue(tmp_path, "push_drag:0")
+    assert "complete already: push_drag seed 0" in again
+    assert "making the demo buffer" not in again and "started" not in again
