@@ -31,6 +31,9 @@ import numpy as np  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
 
 
+SHARE_COLUMNS = ("eval_success", "train_success")
+
+
 def experiment_name(cfg) -> str:
     # Runs made before experiments carried a name: label them as the presets do.
     if OmegaConf.select(cfg, "name") is not None:
@@ -57,7 +60,11 @@ def load_runs(roots: list[Path], include_cut: bool = False) -> dict[str, list[di
             with path.open() as f:
                 rows = list(csv.DictReader(f))
             if rows:
-                runs[experiment_name(cfg)].append({k: np.array([float(r[k]) for r in rows]) for k in rows[0]})
+                columns = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+                for key in SHARE_COLUMNS:
+                    # Older runs logged float32 means (36 of 40 as 0.89999998): read them as the shares they are.
+                    columns[key] = np.round(columns[key], 6)
+                runs[experiment_name(cfg)].append(columns)
     if not runs:
         raise SystemExit(f"no metrics.csv under {', '.join(map(str, roots))}")
     return runs

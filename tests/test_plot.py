@@ -25,11 +25,13 @@ def test_table_reports_the_first_epoch_the_seed_mean_reaches_the_threshold(tmp_p
     write_run(tmp_path / "a" / "s0", "fast", [0.0, 0.4, 0.8, 0.9])
     write_run(tmp_path / "a" / "s1", "fast", [0.2, 0.6, 0.9, 0.9, 1.0])  # the longer seed is cut to the common 4
     write_run(tmp_path / "b" / "s0", "slow", [0.0, 0.1, 0.2, 0.3])
-    out = run_plot(str(tmp_path), "--out", str(tmp_path / "curves.png")).stdout
+    write_run(tmp_path / "c" / "s0", "float32", [0.5, 0.8999999761581421])  # 36 of 40 as a float32 mean
+    out = run_plot(str(tmp_path), "--out", str(tmp_path / "curves.png"), "--per-seed", "0.9").stdout
     fast = next(line for line in out.splitlines() if line.startswith("| fast"))
     slow = next(line for line in out.splitlines() if line.startswith("| slow"))
     assert fast == "| fast | 2 | 4 | 0.90 ± 0.00 | 2 | 24,000 | 30 |"
     assert "not reached" in slow
+    assert "| float32 | 0.90 | 1 of 1 | 320 ± 0 |" in out
     assert (tmp_path / "curves.png").stat().st_size > 0
 
 

@@ -169,3 +169,8 @@ def test_the_stop_rule_waits_for_consecutive_evaluations_or_the_budget():
     assert stop_rule_met(stop, rows) is None
     rows.append({"eval_success": 0.0, "env_steps": 1000})
     assert "budget 1000" in stop_rule_met(stop, rows)
+    # 36 of 40 as a float32 mean (how runs logged it before evaluation counted) meets a 0.9 bar.
+    stop = OmegaConf.create({"success": 0.9, "consecutive": 2, "max_env_steps": None})
+    float32_share = "0.8999999761581421"
+    assert "2 evaluations in a row" in stop_rule_met(stop, [{"eval_success": float32_share, "env_steps": 1}] * 2)
+    assert stop_rule_met(stop, [{"eval_success": 0.875, "env_steps": 1}] * 2) is None

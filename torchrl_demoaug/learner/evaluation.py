@@ -14,7 +14,9 @@ def evaluate(env, policy) -> float:
     """One fixed-length episode in every world of ``env``; share that end in success."""
     with set_exploration_type(ExplorationType.DETERMINISTIC):
         rollout = env.rollout(env.task.max_episode_steps, policy, break_when_any_done=False, auto_cast_to_device=True)
-    return rollout["next", "is_success"][:, -1].float().mean().item()
+    solved = rollout["next", "is_success"][:, -1]
+    # Counted, not averaged in float32: 36 of 40 must read 0.9, not 0.89999998 (which misses a 0.9 rule).
+    return int(solved.sum()) / solved.numel()
 
 
 @torch.no_grad()

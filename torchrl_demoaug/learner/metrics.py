@@ -55,6 +55,9 @@ def make_wandb_logger(cfg, run_dir: Path, run_id: str | None):
     )
 
 
+SHARE_TOLERANCE = 1e-6  # far below one episode in a thousand, far above float32's rounding of a share
+
+
 def stop_rule_met(stop, rows: list[dict]) -> str | None:
     """Why the run should stop now (``stop`` in conf/train.yaml), or None to go on.
 
@@ -63,6 +66,8 @@ def stop_rule_met(stop, rows: list[dict]) -> str | None:
     if stop.max_env_steps is not None and rows and float(rows[-1]["env_steps"]) >= stop.max_env_steps:
         return f"env-step budget {stop.max_env_steps} reached"
     recent = [float(row["eval_success"]) for row in rows[-stop.consecutive :]]
-    if stop.success is not None and len(recent) == stop.consecutive and min(recent) >= stop.success:
+    # Runs made before evaluate() counted its successes logged float32 means (36 of 40 as
+    # 0.89999998): a share within SHARE_TOLERANCE of the bar is at it (plot.py reads them alike).
+    if stop.success is not None and len(recent) == stop.consecutive and min(recent) >= stop.success - SHARE_TOLERANCE:
         return f"eval success >= {stop.success} on {stop.consecutive} evaluations in a row"
     return None
