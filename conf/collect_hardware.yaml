@@ -34,6 +34,8 @@ env:
   reset_attempts: 3
   pose_smoothing: 1.0
   velocity_smoothing: 0.5
+  hidden_block_follow_radius: 0.05  # m: a block hidden this close to the hand (under or between the
+                                    # fingers) moves with it; 0: it keeps its last seen pose
 
 safety:
   workspace_min: [-0.25, -0.3, 0.01]

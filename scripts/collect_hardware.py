@@ -19,6 +19,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco loads: the twins render offscreen
 
 import json
+from collections.abc import Callable
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
@@ -56,6 +57,7 @@ class Rig:
     calibration: CameraCalibration | None  # None: not calibrated yet (mode=calibrate makes one)
     operator: Operator
     true_calibration: CameraCalibration | None = None  # a twin's ground truth, to check a calibration against
+    true_block_positions: Callable[[], np.ndarray] | None = None  # a twin's physics, to score episodes by
 
 
 def _layout(cfg: DictConfig, task: Task) -> TagLayout:
@@ -117,7 +119,8 @@ def open_rig(cfg: DictConfig, task: Task, stack: ExitStack) -> Rig:
 
         twin = MujocoTwin(task, survey, goal_tag_id=_layout(cfg, task).goal_tag_id, seed=hardware.seed)
         stack.callback(twin.close)
-        return Rig(twin.driver, twin.camera, twin.calibration, twin.operator, true_calibration=twin.calibration)
+        return Rig(twin.driver, twin.camera, twin.calibration, twin.operator, true_calibration=twin.calibration,
+                   true_block_positions=twin.block_positions)
     raise ValueError(f"unknown hardware kind {hardware.kind!r}: real, franky_sim or mujoco")
 
 
@@ -142,11 +145,13 @@ def make_env(
         max_episodes=cfg.episodes if cfg.mode == "evaluate" else 1,
         pose_smoothing=cfg.env.pose_smoothing,
         velocity_smoothing=cfg.env.velocity_smoothing,
+        hidden_block_follow_radius=cfg.env.hidden_block_follow_radius,
         safety=SafetyLimits(**OmegaConf.to_container(cfg.safety)),
     )
     recorder = EpisodeRecorder(Path(cfg.output_dir) / "episodes", len(task.objects), cfg.recording.image_every)
     return FrankaHardwareEnv(
-        task, rig.driver, rig.camera, rig.calibration, goals, rig.operator, layout, config, recorder, interrupt
+        task, rig.driver, rig.camera, rig.calibration, goals, rig.operator, layout, config, recorder, interrupt,
+        ground_truth=rig.true_block_positions,
     )
 
 
@@ -195,9 +200,15 @@ def evaluate(env: FrankaHardwareEnv, policy, episodes: int) -> dict:
         "success_rate": float(np.mean([s.success for s in summaries])) if summaries else float("nan"),
         "stopped_because": env.park_reason,
     }
+    scored = [s.true_success for s in summaries if s.true_success is not None]
+    if scored:  # a twin: what its physics says, beside what the camera saw
+        report["true_success_rate"] = float(np.mean(scored))
     for s in summaries:
-        print(f"episode {s.index}: {'success' if s.success else 'failure'} after {s.steps} steps ({s.stop_reason})")
+        truth = "" if s.true_success is None else f"; by the physics: {'success' if s.true_success else 'failure'}"
+        print(f"episode {s.index}: {'success' if s.success else 'failure'} after {s.steps} steps ({s.stop_reason}{truth})")
     print(f"success rate {report['success_rate']:.2f} over {len(summaries)} episode(s); stopped: {env.park_reason}")
+    if scored:
+        print(f"success rate by the twin's physics {report['true_success_rate']:.2f}")
     return report
 
 

@@ -14,7 +14,7 @@ from torchrl_demoaug.tasks import make_task
 GOAL_TAG = 24
 
 
-def make_twin_env(task_name: str, seed: int = 1, **config) -> tuple[FrankaHardwareEnv, MujocoTwin]:
+def make_twin_env(task_name: str, seed: int = 1, recorder=None, **config) -> tuple[FrankaHardwareEnv, MujocoTwin]:
     task = make_task(task_name)
     survey = sim_start_ee_position(task) + [0.0, 0.0, 0.2]
     twin = MujocoTwin(task, survey, goal_tag_id=GOAL_TAG, seed=seed)
@@ -27,6 +27,8 @@ def make_twin_env(task_name: str, seed: int = 1, **config) -> tuple[FrankaHardwa
         twin.operator,
         layout=twin.layout,
         config=HardwareEnvConfig(base_in_world=tuple(twin.base_in_world), **config),
+        recorder=recorder,
+        ground_truth=twin.block_positions,
     )
     return env, twin
 
@@ -96,6 +98,27 @@ def test_a_perceiving_policy_pushes_a_block_in_the_twin():
         assert truth[0] - block_start[0, 0] > 0.02
         assert env.tracker.frames_unseen[0] == 0  # seen again from above ...
         assert np.linalg.norm(td["achieved_goal"][0].numpy() - truth) < 0.003  # ... where the physics has it
+    finally:
+        env.close()
+        twin.close()
+
+
+def test_a_twin_episode_is_scored_by_its_physics_as_well_as_by_perception(tmp_path):
+    from torchrl_demoaug.hardware.recording import EpisodeRecorder
+
+    recorder = EpisodeRecorder(tmp_path, n_blocks=1)
+    env, twin = make_twin_env("push", max_episode_steps=3, recorder=recorder)
+    # The block starts in view, 4 cm from its goal (within the 5 cm rule; the goal tag beside it, not under it).
+    block, goal = np.array([[0.08, 0.0, 0.02]]), np.array([[0.08, 0.04, 0.02]])
+    twin.operator.rearrange = lambda: twin.sim.reset_world(0, block, goal)
+    try:
+        td = env.reset()
+        assert np.allclose(twin.block_positions(), twin.sim.object_positions()[0])
+        for _ in range(3):
+            td["action"] = torch.zeros(1, 4)
+            td = env.step(td)["next"]
+        (summary,) = recorder.summaries
+        assert summary.true_success is True and summary.success  # both the camera and the physics see it solved
     finally:
         env.close()
         twin.close()

@@ -156,6 +156,25 @@ def test_tracker_counts_only_frames_that_should_have_shown_the_block():
     assert tracker.frames_unseen[0] == 0 and np.allclose(tracker.observation_row(0)[6:], 0.0)
 
 
+def test_a_hidden_block_by_the_hand_moves_with_it_and_one_away_from_it_stays():
+    tracker = BlockTracker(2, follow_radius=0.05)
+    hand = np.array([0.0, 0.0, 0.05])
+    tracker.update({0: _measurement([0.0, 0.01, 0.02], 0.0), 1: _measurement([0.2, 0.0, 0.02], 0.0)}, 0.0, hand=hand)
+    dt, step = 0.04, np.array([0.01, 0.0, -0.02])
+    for k in range(1, 4):  # the hand drags block 0 along x and presses down; neither block is seen
+        tracker.update({}, k * dt, hand=hand + k * step)
+    assert np.allclose(tracker.positions()[0], [0.03, 0.01, 0.02])  # moved with the hand, not into the table
+    assert np.allclose(tracker.observation_row(0)[6:9], [0.25, 0.0, 0.0])  # at the hand's speed, along x
+    assert np.allclose(tracker.positions()[1], [0.2, 0.0, 0.02])  # out of reach: where it was
+    assert tracker.frames_unseen.tolist() == [3, 3]  # still unseen: the safety count is unchanged
+    still = BlockTracker(1)  # follow_radius 0: a hidden block keeps its last pose
+    still.update({0: _measurement([0.0, 0.0, 0.02], 0.0)}, 0.0, hand=hand)
+    still.update({}, dt, hand=hand + step)
+    assert np.allclose(still.positions()[0], [0.0, 0.0, 0.02])
+    with pytest.raises(ValueError, match="follow_radius must be >= 0"):
+        BlockTracker(1, follow_radius=-0.1)
+
+
 def test_euler_angles_match_the_sim():
     from torchrl_demoaug.envs.core import quat_to_euler
     from torchrl_demoaug.perception.transforms import quat_from_rotation

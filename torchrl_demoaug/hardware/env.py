@@ -35,6 +35,7 @@ nobody asked for.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -91,6 +92,7 @@ class HardwareEnvConfig:
     max_episodes: int | None = None  # park after this many episodes
     pose_smoothing: float = 1.0  # block tracker (perception.block_tracker)
     velocity_smoothing: float = 0.5
+    hidden_block_follow_radius: float = 0.05  # a hidden block this close to the hand moves with it (0: stays put)
     safety: SafetyLimits = field(default_factory=SafetyLimits)
 
 
@@ -108,7 +110,10 @@ class FrankaHardwareEnv(EnvBase):
         recorder: EpisodeRecorder | None = None,
         interrupt: OperatorInterrupt | None = None,
         device: str | torch.device = "cpu",
+        ground_truth: Callable[[], np.ndarray] | None = None,
     ):
+        """``ground_truth``: a digital twin's true block positions ``[n_blocks, 3]`` (world frame), to
+        score each episode by the physics as well as by what the camera saw."""
         task = make_task(task) if isinstance(task, str) else task
         reference = PandaEnv(task, num_worlds=1, device=device)
         try:
@@ -125,6 +130,7 @@ class FrankaHardwareEnv(EnvBase):
         for name, spec in specs.items():
             setattr(self, name, spec)
         self.task = task
+        self.ground_truth = ground_truth
         self.robot = robot
         self.camera = camera
         self.calibration = calibration
@@ -148,7 +154,8 @@ class FrankaHardwareEnv(EnvBase):
             if not self.safety.contains(position):
                 raise ValueError(f"the {name} {np.round(position, 3).tolist()} is outside the workspace box")
         self.detector = TagDetector(calibration.intrinsics, self.layout.tag_size, self.layout.tag_sizes())
-        self.tracker = BlockTracker(len(task.objects), config.pose_smoothing, config.velocity_smoothing)
+        self.tracker = BlockTracker(len(task.objects), config.pose_smoothing, config.velocity_smoothing,
+                                    config.hidden_block_follow_radius)
         self.episodes_done = 0
         self.parked = False
         self.park_reason = ""
@@ -182,7 +189,8 @@ class FrankaHardwareEnv(EnvBase):
         world_from_camera = self.calibration.world_from_camera(self.world_from_base @ state.base_from_ee)
         detections = self.detector.detect(frame.rgb)
         measurements = measure_blocks(detections, world_from_camera, self.layout)
-        self.tracker.update(measurements, frame.timestamp, self._expected_in_frame(state, world_from_camera))
+        self.tracker.update(measurements, frame.timestamp, self._expected_in_frame(state, world_from_camera),
+                            hand=self._ee_world(state))
         if self.goal_source.tag_id is not None:
             goal_tag = measure_tag(detections, world_from_camera, self.goal_source.tag_id)
             if goal_tag is not None:
@@ -434,6 +442,9 @@ class FrankaHardwareEnv(EnvBase):
                 stop_reason=reason,
                 object_starts=self._episode_starts.tolist(),
                 goals=self._goals.tolist(),
+                true_success=None if self.ground_truth is None else bool(
+                    self.task.is_success(self.ground_truth().reshape(-1), self._goals.reshape(-1))
+                ),
             )
             self.recorder.end_episode(summary)
         if reason != TIME_LIMIT:

@@ -53,6 +53,7 @@ class EpisodeSummary:
     stop_reason: str  # "time limit" for a complete episode
     object_starts: list
     goals: list
+    true_success: bool | None = None  # a twin's episode scored by its physics too (success is by perception)
 
 
 class EpisodeRecorder:

@@ -173,6 +173,10 @@ class MujocoTwin:
         data = self.sim.worlds.datas[0]
         return [make_transform(rotation_from_quat(data.xquat[b]), data.xpos[b]) for b in self._block_bodies]
 
+    def block_positions(self) -> np.ndarray:
+        """Where the physics has the blocks, ``[n_blocks, 3]`` (world frame): the truth perception estimates."""
+        return np.stack([pose[:3, 3] for pose in self.block_poses()])
+
     def view(self) -> TwinView:
         data = self.sim.worlds.datas[0]
         flat_tags = {}

@@ -7,6 +7,12 @@ over the frames' own timestamps, smoothed the same way. A block that is not
 seen keeps its last pose with zero velocity (a block nobody touches stays
 put) and, if it should have been seen, its unseen-frame count grows; the
 hardware env ends the episode when that count passes its limit.
+
+Given the hand's position each frame, a hidden block within ``follow_radius``
+of it moves with the hand instead (never below the lowest height it was seen
+at, the table): a wrist camera cannot see a block under closed fingers or
+between them, which is where a push drags it and a grasp carries it, so
+holding its last pose would show the policy a block left behind.
 """
 
 from __future__ import annotations
@@ -32,21 +38,28 @@ class TrackedBlock:
     linear_velocity: np.ndarray
     angular_velocity: np.ndarray  # world frame, rad/s
     timestamp: float  # of the last measurement
+    floor: float  # the lowest height it was seen at: a block the hand moves stays above it
     frames_unseen: int = 0
 
 
 class BlockTracker:
-    def __init__(self, n_blocks: int, pose_smoothing: float = 1.0, velocity_smoothing: float = 0.5):
+    def __init__(self, n_blocks: int, pose_smoothing: float = 1.0, velocity_smoothing: float = 0.5,
+                 follow_radius: float = 0.0):
         for name, value in (("pose_smoothing", pose_smoothing), ("velocity_smoothing", velocity_smoothing)):
             if not 0.0 < value <= 1.0:
                 raise ValueError(f"{name} must be in (0, 1], got {value}")
+        if follow_radius < 0:
+            raise ValueError(f"follow_radius must be >= 0 (0: hidden blocks stay put), got {follow_radius}")
         self.n_blocks = n_blocks
         self.pose_smoothing = pose_smoothing
         self.velocity_smoothing = velocity_smoothing
+        self.follow_radius = follow_radius
         self.blocks: list[TrackedBlock | None] = [None] * n_blocks
+        self._hand: tuple[np.ndarray, float] | None = None  # the last frame's hand position and time
 
     def reset(self) -> None:
         self.blocks = [None] * self.n_blocks
+        self._hand = None
 
     @property
     def all_seen(self) -> bool:
@@ -65,10 +78,19 @@ class BlockTracker:
                 block.frames_unseen = 0
 
     def update(
-        self, measurements: dict[int, BlockMeasurement], timestamp: float, expected: np.ndarray | None = None
+        self, measurements: dict[int, BlockMeasurement], timestamp: float, expected: np.ndarray | None = None,
+        hand: np.ndarray | None = None,
     ) -> None:
         """Take one frame's measurements. ``expected[k]`` False: block k could not have been seen in this
-        frame (out of the image, say), so missing it does not count as unseen; None: every block counts."""
+        frame (out of the image, say), so missing it does not count as unseen; None: every block counts.
+        ``hand``: the end effector's position at this frame (world frame), which hidden blocks near it follow."""
+        last_hand, hand_motion = None, None
+        if hand is not None:
+            hand = np.asarray(hand, dtype=np.float64)
+            if self._hand is not None and timestamp > self._hand[1]:
+                last_hand = self._hand[0]
+                hand_motion = (hand - last_hand, timestamp - self._hand[1])
+            self._hand = (hand.copy(), timestamp)
         for k in range(self.n_blocks):
             measurement = measurements.get(k)
             block = self.blocks[k]
@@ -77,18 +99,31 @@ class BlockTracker:
                     block.frames_unseen += 1
                     block.linear_velocity = np.zeros(3)
                     block.angular_velocity = np.zeros(3)
+                    if hand_motion is not None and np.linalg.norm(block.position - last_hand) < self.follow_radius:
+                        self._follow(block, *hand_motion)
                 continue
             if block is None or block.frames_unseen > 0 or timestamp <= block.timestamp:
                 # First sight, or seen again after a gap: no trustworthy difference to take.
+                floor = measurement.position[2] if block is None else min(block.floor, measurement.position[2])
                 self.blocks[k] = TrackedBlock(
                     position=measurement.position.copy(),
                     rotation=measurement.rotation.copy(),
                     linear_velocity=np.zeros(3),
                     angular_velocity=np.zeros(3),
                     timestamp=timestamp,
+                    floor=floor,
                 )
                 continue
             self._filter(block, measurement, timestamp)
+            block.floor = min(block.floor, block.position[2])
+
+    @staticmethod
+    def _follow(block: TrackedBlock, motion: np.ndarray, dt: float) -> None:
+        """A hidden block by the hand moves as the hand did since the last frame (not into the table)."""
+        position = block.position + motion
+        position[2] = max(position[2], block.floor)
+        block.linear_velocity = (position - block.position) / dt
+        block.position = position
 
     def _filter(self, block: TrackedBlock, measurement: BlockMeasurement, timestamp: float) -> None:
         dt = timestamp - block.timestamp
