@@ -104,7 +104,8 @@ def environment() -> dict:
 
 def start(run: Run, overrides: list[str]) -> None:
     train = [sys.executable, str(ROOT / "scripts" / "train.py")]
-    if run.status() == "resumable":
+    resuming = run.status() == "resumable"
+    if resuming:
         # The saved config holds everything the run started with (scale, epochs, stop rule).
         command = [*train, f"resume={run.directory}"]
     else:
@@ -113,12 +114,11 @@ def start(run: Run, overrides: list[str]) -> None:
         if run.buffer is not None:
             command.append(f"demo.buffer={run.buffer}")
     run.directory.parent.mkdir(parents=True, exist_ok=True)
-    log = run.log.open("a")
-    log.write(f"\n# {time.strftime('%Y-%m-%d %H:%M:%S')}: {' '.join(command)}\n")
-    log.flush()
-    run.process = subprocess.Popen(command, cwd=ROOT, env=environment(), stdout=log, stderr=subprocess.STDOUT)
-    print(f"started {run.arm} seed {run.seed} ({'resumed' if 'resume=' in command[-1] else 'new'}): {run.directory}",
-          flush=True)
+    with run.log.open("a") as log:  # the child keeps its own handle on the file
+        log.write(f"\n# {time.strftime('%Y-%m-%d %H:%M:%S')}: {' '.join(command)}\n")
+        log.flush()
+        run.process = subprocess.Popen(command, cwd=ROOT, env=environment(), stdout=log, stderr=subprocess.STDOUT)
+    print(f"started {run.arm} seed {run.seed} ({'resumed' if resuming else 'new'}): {run.directory}", flush=True)
 
 
 def finish(run: Run, into: Path) -> None:
@@ -155,10 +155,12 @@ def main() -> None:
             subprocess.run(buffer[1], cwd=ROOT, env=environment(), check=True, stdout=subprocess.DEVNULL)
         runs += [Run(arm, seed, root / cfg.env.task / arm / f"seed{seed}", buffer[0] if buffer else None) for seed in seeds]
 
-    waiting = [run for run in runs if run.status() != "complete"]
+    waiting = []
     for run in runs:
         if run.status() == "complete":
             print(f"complete already: {run.arm} seed {run.seed}", flush=True)
+        else:
+            waiting.append(run)
     active: list[Run] = []
     try:
         while waiting or active:
