@@ -2,32 +2,34 @@ env:
   task: pick_and_place
   gripper_action_scale: 0.3
   redraw_solved_starts: true
+  randomization: none
 algo:
-  name: ddpg
   gamma: 0.98
   lr_actor: 0.001
   lr_critic: 0.001
   tau: 0.05
-  policy_delay: 1
-  action_l2: 1.0
-  clip_target: true
   hidden:
   - 256
   - 256
   - 256
-  noise_sigma: 0.2
-  random_action_share: 0.3
   norm_eps: 0.01
   norm_clip: 5.0
+  name: ddpg
+  action_l2: 1.0
+  clip_target: true
+  noise_sigma: 0.2
+  random_action_share: 0.3
+  bc_weight: 0.0
 buffer:
   her: true
   her_k: 4
   max_agent_episodes: 20000
   max_demo_episodes: 5000
+  normalizer_goals: relabelled
 demo:
   source: human
   name: ${env.task}
-  buffer: /root/runs/demo_buffers/pick_and_place_5000_seed0/buffer
+  buffer: /root/runs/demo_buffers/pick_and_place_pick_and_place_5000_authors_g0.3/buffer
   n_episodes: 5000
   num_worlds: 64
   share: 0.25
@@ -57,12 +59,12 @@ collector:
   workers: 1
 name: pick_and_place_human
 seed: 1
-epochs: 24
+epochs: 47
 device: cpu
 torch_threads: 1
 video_every: 0
 resume: null
 stop:
-  success: null
+  success: 0.8
   consecutive: 3
-  max_env_steps: null
+  max_env_steps: 3000000
