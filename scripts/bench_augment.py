@@ -4,6 +4,7 @@
     python scripts/bench_augment.py --skip-speed        # success shares only
     python scripts/bench_augment.py --tracking          # also the tracking choices against the authors'
     python scripts/bench_augment.py --attempts 64 --repeats 1   # quick look
+    python scripts/bench_augment.py --demos stack --skip-speed  # one demo's shares
 
 Prints markdown tables for docs/BENCHMARKS.md. Success share = successful
 attempts / attempts, every attempt drawn from the task's own start and goal
@@ -39,6 +40,9 @@ NOISE_LEVELS = {
     "authors' ranges, dt 1 (per-step OU)": NoiseRanges(AUTHORS_SIGMA, AUTHORS_THETA, 1.0),
 }
 CLEARANCE = 0.06  # stack: the top block "in the way" when this close to the bottom block's straight carry path
+# stack: where on that path: on the bottom block's goal (no path places it there without moving the top
+# block first) or beside its start (the fingers closing on the bottom block meet the top one).
+NEAR_END = 0.05
 
 
 def _distance_to_segment(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -47,11 +51,15 @@ def _distance_to_segment(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.
     return np.linalg.norm(point - (a + t[..., None] * ab), axis=-1)
 
 
-def success_shares(attempts: int, num_worlds: int, seed: int) -> None:
+def _share(won: np.ndarray, where: np.ndarray) -> str:
+    return f"{won[where].mean():.3f}" if where.any() else "-"
+
+
+def success_shares(demos: list[str], attempts: int, num_worlds: int, seed: int) -> None:
     print("| demo | noise | attempts | success share |")
     print("|---|---|---|---|")
     stack_notes = []
-    for name in SHIPPED_DEMOS:
+    for name in demos:
         demo = load_shipped(name)
         for level, ranges in NOISE_LEVELS.items():
             sim = TaskSimulation(make_task(demo.task), num_worlds=num_worlds, seed=seed)
@@ -62,17 +70,25 @@ def success_shares(attempts: int, num_worlds: int, seed: int) -> None:
                 if demo.task == "stack":
                     first = episodes["achieved_goal"][:, 0].numpy().reshape(-1, 2, 3)
                     goal = episodes["desired_goal"][:, 0].numpy().reshape(-1, 2, 3)
-                    in_way.append(_distance_to_segment(first[:, 1, :2], first[:, 0, :2], goal[:, 0, :2]) < CLEARANCE)
+                    top, bottom_start, bottom_goal = first[:, 1, :2], first[:, 0, :2], goal[:, 0, :2]
+                    on_goal = np.linalg.norm(top - bottom_goal, axis=-1) < NEAR_END
+                    at_start = ~on_goal & (np.linalg.norm(top - bottom_start, axis=-1) < NEAR_END)
+                    blocked = _distance_to_segment(top, bottom_start, bottom_goal) < CLEARANCE
+                    in_way.append(np.stack([blocked, on_goal, at_start], axis=-1))
                     won.append(success)
             sim.close()
             share = augmenter.successes / augmenter.attempts
             print(f"| {name} | {level} | {augmenter.attempts} | {share:.3f} |", flush=True)
             if in_way:
-                blocked, won = np.concatenate(in_way), np.concatenate(won)
+                (blocked, on_goal, at_start), won = np.concatenate(in_way).T, np.concatenate(won)
+                along = blocked & ~on_goal & ~at_start
                 stack_notes.append(
                     f"stack, {level}: top block within {CLEARANCE} m of the bottom block's carry path in "
                     f"{blocked.mean():.1%} of attempts; success {won[blocked].mean():.3f} there, "
-                    f"{won[~blocked].mean():.3f} elsewhere"
+                    f"{won[~blocked].mean():.3f} elsewhere. Top block within {NEAR_END} m of the bottom block's "
+                    f"goal: {on_goal.mean():.1%} of attempts, success {_share(won, on_goal)}; of its start: "
+                    f"{at_start.mean():.1%}, success {_share(won, at_start)}; on the path between: "
+                    f"{along.mean():.1%}, success {_share(won, along)}"
                 )
     print()
     for note in stack_notes:
@@ -80,7 +96,7 @@ def success_shares(attempts: int, num_worlds: int, seed: int) -> None:
     print()
 
 
-def tracking_variants(attempts: int, num_worlds: int, seed: int) -> None:
+def tracking_variants(demos: list[str], attempts: int, num_worlds: int, seed: int) -> None:
     """The project's tracking choices against the authors', at the authors' noise ranges (dt as default)."""
     variants = {
         "project (gripper gain 10, delay 2, project z offsets)": (TRACKING_GAINS, GRIPPER_DELAY_STEPS, False),
@@ -96,7 +112,7 @@ def tracking_variants(attempts: int, num_worlds: int, seed: int) -> None:
     }
     print("| demo | tracking | attempts | success share |")
     print("|---|---|---|---|")
-    for name in SHIPPED_DEMOS:
+    for name in demos:
         recording = SHIPPED_DEMOS[name]
         for label, (gains, delay, authors_offset) in variants.items():
             offset = recording.authors_z_offset if authors_offset else recording.z_offset
@@ -164,15 +180,17 @@ def main() -> None:
     parser.add_argument("--speed-episodes", type=int, default=240, help="successful episodes per speed run")
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--demos", nargs="+", choices=list(SHIPPED_DEMOS), default=list(SHIPPED_DEMOS),
+                        help="shipped demos whose shares to measure (default: all)")
     parser.add_argument("--skip-shares", action="store_true")
     parser.add_argument("--skip-speed", action="store_true")
     parser.add_argument("--tracking", action="store_true", help="also compare the tracking choices with the authors'")
     args = parser.parse_args()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs\n")
     if not args.skip_shares:
-        success_shares(args.attempts, args.num_worlds, args.seed)
+        success_shares(args.demos, args.attempts, args.num_worlds, args.seed)
     if args.tracking:
-        tracking_variants(args.attempts, args.num_worlds, args.seed)
+        tracking_variants(args.demos, args.attempts, args.num_worlds, args.seed)
     if not args.skip_speed:
         speed(args.speed_worlds, args.speed_episodes, args.repeats, args.seed)
 

@@ -9,9 +9,10 @@ log beside it, ``seed<k>.log``) and trains with ``torch_threads=1``, so
 ``--parallel`` runs share the cores without spinning against each other. The
 queue, run again after a session ended, skips runs that are complete,
 resumes those with a checkpoint (with the config they saved) and starts the
-rest. Arms with a human demo buffer share one buffer per recording, made once
-by scripts/augment_demo.py under ``<root>/demo_buffers`` (as the paper code
-shared one buffer file across its seeds). A run that ends on its own is
+rest. Arms with a human demo buffer share one buffer per recording, and a
+non-human arm one per trained agent (``-- demo.policy_run=<run dir>``), made
+once by scripts/augment_demo.py under ``<root>/demo_buffers`` (as the paper
+code shared one buffer file across its seeds). A run that ends on its own is
 filed under ``--into`` by scripts/results.py; one cut by the session is not
 (file it by hand, it is then marked "cut").
 
@@ -78,14 +79,28 @@ def arm_config(arm: str, overrides: list[str]):
 
 
 def demo_buffer_command(cfg, root: Path) -> tuple[Path, list[str]] | None:
-    """Where the arm's shared demo buffer goes and the command that makes it; None if it reads none."""
+    """Where the arm's shared demo buffer goes and the command that makes it; None if it reads none.
+
+    Shared: a VR recording's buffer, and a trained agent's (``demo.policy_run``, the non-human
+    arm). The scripted oracle's non-human demonstration is made by each run itself.
+    """
     demo = cfg.demo
-    if demo.source != "human" or demo.get("buffer"):
+    if demo.get("buffer"):
         return None
-    name, noise = str(demo.name), demo.noise  # a shipped recording's name, or a demo file's path
-    out = root / "demo_buffers" / f"{cfg.env.task}_{Path(name).stem}_{demo.n_episodes}_{noise.process}_g{cfg.env.gripper_action_scale:g}"
+    if demo.source == "human":
+        name = str(demo.name)  # a shipped recording's name, or a demo file's path
+        label, source = Path(name).stem, f"demo.name={name}"
+    elif demo.source == "non_human" and demo.get("policy_run"):
+        run = Path(str(demo.policy_run)).expanduser().resolve()
+        if not run.is_dir():
+            raise SystemExit(f"demo.policy_run={demo.policy_run}: no such training run directory")
+        label, source = f"agent_{run.parent.name}_{run.name}", f"demo.policy_run={run}"
+    else:
+        return None
+    noise = demo.noise
+    out = root / "demo_buffers" / f"{cfg.env.task}_{label}_{demo.n_episodes}_{noise.process}_g{cfg.env.gripper_action_scale:g}"
     command = [
-        sys.executable, str(ROOT / "scripts" / "augment_demo.py"), f"task={cfg.env.task}", f"demo.name={name}",
+        sys.executable, str(ROOT / "scripts" / "augment_demo.py"), f"task={cfg.env.task}", source,
         f"n_episodes={demo.n_episodes}", f"gripper_action_scale={cfg.env.gripper_action_scale}",
         f"redraw_solved_starts={cfg.env.redraw_solved_starts}", f"noise.process={noise.process}",
         f"noise.sigma=[{noise.sigma[0]},{noise.sigma[1]}]", f"noise.theta=[{noise.theta[0]},{noise.theta[1]}]",

@@ -31,6 +31,20 @@ def test_the_shared_demo_buffer_is_made_with_the_runs_settings(tmp_path):
     assert run_queue.demo_buffer_command(run_queue.arm_config("push_baseline", []), tmp_path) is None
 
 
+
+def test_a_non_human_arm_shares_the_buffer_of_the_agent_that_made_its_demonstration(tmp_path):
+    run = tmp_path / "pick_and_place_human" / "seed0"
+    run.mkdir(parents=True)
+    cfg = run_queue.arm_config("pick_and_place_non_human", [f"demo.policy_run={run}"])
+    buffer, command = run_queue.demo_buffer_command(cfg, tmp_path)
+    assert buffer.parent.name == "pick_and_place_agent_pick_and_place_human_seed0_5000_authors_g0.3"
+    assert f"demo.policy_run={run}" in command and not any(c.startswith("demo.name=") for c in command)
+    # The scripted oracle's demonstration (no policy_run): each run makes its own buffer.
+    assert run_queue.demo_buffer_command(run_queue.arm_config("pick_and_place_non_human", []), tmp_path) is None
+    missing = run_queue.arm_config("pick_and_place_non_human", [f"demo.policy_run={tmp_path / 'nowhere'}"])
+    with pytest.raises(SystemExit, match="no such training run directory"):
+        run_queue.demo_buffer_command(missing, tmp_path)
+
 def queue(tmp_path: Path, *args: str) -> str:
     env = {**os.environ, "WANDB_MODE": "offline", "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
     result = subprocess.run(
