@@ -7,6 +7,9 @@ Per task, over one full episode with random actions:
   with the controls the env produced (physics alone: no controller, no
   observations, no tensordicts), on the same threads;
 - panda-gym's PyBullet env (one core) where the optional ``bench`` extra is installed.
+With ``--gym-only``, only the first of these; with ``--fastest-steps``, instead the
+env costs from each step's fastest repeat (``fastest_step_cost``), which a shared
+machine's load hardly moves.
 Every measurement is repeated and interleaved; medians are reported.
 
     python scripts/bench_env.py --repeats 5
@@ -47,14 +50,18 @@ class EpisodeBench:
         self.chunks = [range(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
         self.controls = self._play(record=True)
 
-    def _play(self, record: bool = False) -> list[np.ndarray]:
-        """One episode through the env from its seed-0 start; the controls it sent, if ``record``."""
+    def _play(self, record: bool = False, times: np.ndarray | None = None) -> list[np.ndarray]:
+        """One episode through the env from its seed-0 start; the controls it sent, if ``record``;
+        each step's seconds into ``times``, if given."""
         self.env.set_seed(0)
         td = self.env.reset()
         datas, controls = self.sim.worlds.datas, []
-        for action in self.actions:
+        for k, action in enumerate(self.actions):
             td["action"] = action
+            start = time.perf_counter()
             td = self.env.step(td)["next"]
+            if times is not None:
+                times[k] = time.perf_counter() - start
             if record:
                 controls.append(np.stack([d.ctrl.copy() for d in datas]))
         return controls
@@ -69,6 +76,12 @@ class EpisodeBench:
         self.env.reset()
 
     def physics_rate(self) -> float:
+        start = time.perf_counter()
+        self._replay()
+        return self.steps * self.sim.num_worlds / (time.perf_counter() - start)
+
+    def _replay(self, times: np.ndarray | None = None) -> None:
+        """The recorded controls as bare physics from the same start; each step's seconds into ``times``."""
         self._restart()
         model, datas = self.sim.model, self.sim.worlds.datas
 
@@ -77,14 +90,15 @@ class EpisodeBench:
                 datas[i].ctrl[:] = ctrl[i]
                 mujoco.mj_step(model, datas[i], N_SUBSTEPS)
 
-        start = time.perf_counter()
-        for ctrl in self.controls:
+        for k, ctrl in enumerate(self.controls):
+            start = time.perf_counter()
             if self.pool is None:
                 replay(self.chunks[0], ctrl)
             else:
                 for f in [self.pool.submit(replay, c, ctrl) for c in self.chunks]:
                     f.result()
-        return self.steps * len(datas) / (time.perf_counter() - start)
+            if times is not None:
+                times[k] = time.perf_counter() - start
 
     def close(self) -> None:
         self.env.close()
@@ -107,11 +121,14 @@ class GymEpisodeBench(EpisodeBench):
     def _restart(self) -> None:
         self.env.reset(seed=0)
 
-    def _play(self, record: bool = False) -> list[np.ndarray]:
+    def _play(self, record: bool = False, times: np.ndarray | None = None) -> list[np.ndarray]:
         self._restart()
         data, controls = self.sim.worlds.datas[0], []
-        for action in self.actions:
+        for k, action in enumerate(self.actions):
+            start = time.perf_counter()
             self.env.step(action)
+            if times is not None:
+                times[k] = time.perf_counter() - start
             if record:
                 controls.append(data.ctrl.copy()[None])
         return controls
@@ -135,6 +152,20 @@ def panda_gym_rate(task: str, steps: int) -> float | None:
     return rate
 
 
+def fastest_step_cost(bench: EpisodeBench, repeats: int) -> tuple[float, float]:
+    """(env, physics) microseconds per step and world of the episode, each step timed alone and its
+    fastest of ``repeats`` kept: on a machine shared with other processes a whole episode is nearly
+    always cut by their time slices, a single step of a few hundred microseconds mostly is not."""
+    env_best, physics_best, times = np.full(bench.steps, np.inf), np.full(bench.steps, np.inf), np.empty(bench.steps)
+    for _ in range(repeats):
+        bench._play(times=times)
+        np.minimum(env_best, times, out=env_best)
+        bench._replay(times)
+        np.minimum(physics_best, times, out=physics_best)
+    per_world = 1e6 / bench.sim.num_worlds
+    return env_best.mean() * per_world, physics_best.mean() * per_world
+
+
 def gym_only(tasks: list[str], repeats: int) -> None:
     import torchrl_demoaug
 
@@ -150,6 +181,23 @@ def gym_only(tasks: list[str], repeats: int) -> None:
         bench.close()
 
 
+def fastest_costs(tasks: list[str], repeats: int, batch: int) -> None:
+    """The Gymnasium env (N=1) and the TorchRL env at N=``batch`` on one thread, by fastest steps."""
+    import torchrl_demoaug
+
+    print(f"library: {Path(torchrl_demoaug.__file__).parents[1]}; each step's fastest of {repeats} repeats\n")
+    print(
+        f"| task | Gymnasium N=1: env us | physics us | cost | N={batch}, one thread: env us per world "
+        "| physics us | cost |\n|---|---|---|---|---|---|---|"
+    )
+    for task in tasks:
+        single, batched = GymEpisodeBench(task), EpisodeBench(task, batch, 1)
+        (e1, p1), (en, pn) = fastest_step_cost(single, repeats), fastest_step_cost(batched, repeats)
+        print(f"| {task} | {e1:.0f} | {p1:.0f} | {e1 / p1:.2f} | {en:.0f} | {pn:.0f} | {en / pn:.2f} |")
+        single.close()
+        batched.close()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--tasks", nargs="+", default=["push", "pick_and_place", "stack"])
@@ -160,11 +208,20 @@ def main() -> None:
         action="store_true",
         help="only the Gymnasium env against its physics (e.g. to compare two checkouts: PYTHONPATH=<checkout>)",
     )
+    parser.add_argument(
+        "--fastest-steps",
+        action="store_true",
+        help="only the env costs from each step's fastest repeat, at N=1 (Gymnasium) and N=--batch on one thread; "
+        "steady on a shared machine (e.g. to compare two checkouts: PYTHONPATH=<checkout>)",
+    )
     args = parser.parse_args()
     torch.set_num_threads(1)
     cores = os.cpu_count() or 1
     if args.gym_only:
         gym_only(args.tasks, args.repeats)
+        return
+    if args.fastest_steps:
+        fastest_costs(args.tasks, args.repeats, args.batch)
         return
 
     print(f"machine: {cores} cores; medians of {args.repeats} interleaved repeats\n")

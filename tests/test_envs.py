@@ -10,6 +10,7 @@ import torchrl_demoaug  # noqa: F401  (registers the Gymnasium ids)
 from torchrl_demoaug.envs import PandaEnv, TaskSimulation, layout, make_env
 from torchrl_demoaug.envs.gym_env import GYM_IDS
 from torchrl_demoaug.robot import EE_SITE, FINGER_JOINTS
+from torchrl_demoaug.sim.addressing import as_index
 from torchrl_demoaug.sim.mjcf import ROBOT_PREFIX
 from torchrl_demoaug.sim.rotations import quat_to_euler
 from torchrl_demoaug.tasks import make_task
@@ -172,6 +173,23 @@ def test_non_finite_action_raises_and_leaves_worlds_unchanged():
     np.testing.assert_array_equal(sim.worlds.qpos, before)
     assert (sim.elapsed_steps == 0).all()
     sim.close()
+
+
+def test_huge_finite_actions_are_clipped_not_refused():
+    # Their sum overflows to inf, which only sends the finiteness check down its slow path.
+    sim = TaskSimulation(make_task("push"), num_worlds=2, seed=0)
+    result = sim.step(np.array([[1e308, 1e308, -1e308, 0.0], [0.0, 0.0, 0.0, 0.0]]))
+    assert np.isfinite(result.obs.observation).all() and not result.unstable.any()
+    sim.close()
+
+
+def test_consecutive_addresses_become_slices():
+    assert as_index([9, 10, 11, 16, 17, 18][:3]) == slice(9, 12)
+    np.testing.assert_array_equal(as_index(np.array([[9, 10], [16, 17]])), [9, 10, 16, 17])
+    assert len(as_index(np.zeros((0, 7), dtype=int))) == 0
+    qpos = np.arange(20.0).reshape(2, 10)
+    for addresses in ([2, 3, 4], [1, 5, 6]):  # a slice and a gather read the same numbers
+        np.testing.assert_array_equal(qpos[:, as_index(addresses)], qpos[:, addresses])
 
 
 def test_unstable_world_is_reset_and_flagged():

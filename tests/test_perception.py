@@ -176,7 +176,7 @@ def test_a_hidden_block_by_the_hand_moves_with_it_and_one_away_from_it_stays():
 
 
 def test_euler_angles_match_the_sim():
-    from torchrl_demoaug.envs.core import quat_to_euler
+    from torchrl_demoaug.sim.rotations import quat_to_euler
     from torchrl_demoaug.perception.transforms import quat_from_rotation
 
     rotation = rotation_from_vector([0.1, -0.2, 0.7])

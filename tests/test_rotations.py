@@ -1,7 +1,7 @@
 import mujoco
 import numpy as np
 
-from torchrl_demoaug.sim.rotations import cross, quat_to_euler, rotate_by_quat
+from torchrl_demoaug.sim.rotations import mat_to_euler, quat_to_euler
 
 
 def _random_quats(n, seed=0):
@@ -9,18 +9,13 @@ def _random_quats(n, seed=0):
     return q / np.linalg.norm(q, axis=1, keepdims=True)
 
 
-def test_cross_matches_numpy():
-    rng = np.random.default_rng(1)
-    a, b = rng.normal(size=(5, 3, 3)), rng.normal(size=(1, 3, 3))
-    np.testing.assert_allclose(cross(a, b), np.cross(a, b))
-
-
-def test_rotate_by_quat_matches_mujoco():
-    quats, v = _random_quats(20), np.random.default_rng(2).normal(size=(20, 3))
-    expected = np.empty_like(v)
-    for i in range(20):
-        mujoco.mju_rotVecQuat(expected[i], v[i], quats[i])
-    np.testing.assert_allclose(rotate_by_quat(quats, v), expected, atol=1e-12)
+def test_euler_angles_of_matrices_and_quaternions_agree():
+    # Batched as the env calls it: [N worlds, n blocks, ...].
+    quats = _random_quats(20).reshape(10, 2, 4)
+    mats = np.empty((10, 2, 9))
+    for i, k in np.ndindex(10, 2):
+        mujoco.mju_quat2Mat(mats[i, k], quats[i, k])
+    np.testing.assert_allclose(mat_to_euler(mats.reshape(10, 2, 3, 3)), quat_to_euler(quats), atol=1e-12)
 
 
 def test_euler_round_trip():

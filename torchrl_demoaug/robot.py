@@ -17,6 +17,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from torchrl_demoaug.sim.addressing import as_index
 from torchrl_demoaug.sim.mjcf import ROBOT_PREFIX
 
 ARM_JOINTS = tuple(f"joint{k}" for k in range(1, 8))
@@ -27,9 +28,6 @@ MAX_GRIPPER_WIDTH = 0.08
 ACTION_DIM = 4
 EE_STEP = 0.05  # metres of end-effector target per unit of action (panda-gym)
 GRIPPER_STEP = 0.2  # metres of width target per unit of action (panda-gym)
-# vee(S) = (S[2, 1], S[0, 2], S[1, 0]) of a skew-symmetric S.
-_VEE_ROWS = np.array([2, 0, 1])
-_VEE_COLS = np.array([1, 2, 0])
 
 
 class Panda:
@@ -37,8 +35,6 @@ class Panda:
 
     ik_damping = 0.01
     nullspace_gain = 0.1
-    # End effector pointing down, fingers opening along world y (panda-gym's pose).
-    target_rotation = np.diag([1.0, -1.0, -1.0])
 
     def __init__(self, model: mujoco.MjModel, gripper_action_scale: float = 1.0):
         if not gripper_action_scale > 0:
@@ -57,13 +53,16 @@ class Panda:
         self.arm_actuators = np.array([model.actuator(ROBOT_PREFIX + n).id for n in ARM_JOINTS])
         self.gripper_actuator = model.actuator(ROBOT_PREFIX + "gripper").id
         self._damping = (self.ik_damping**2) * np.eye(6)
+        # The same addresses as slices where consecutive (in the composed model they are): views.
+        self._arm_q, self._arm_dof = as_index(self.arm_qpos_adr), as_index(self.arm_dof_adr)
+        self._fingers, self._arm_ctrl = as_index(self.finger_qpos_adr), as_index(self.arm_actuators)
 
     # -- state read-out -----------------------------------------------------------
     def arm_qpos(self, qpos: np.ndarray) -> np.ndarray:
-        return qpos[:, self.arm_qpos_adr]
+        return qpos[:, self._arm_q]
 
     def gripper_width(self, qpos: np.ndarray) -> np.ndarray:
-        return qpos[:, self.finger_qpos_adr].sum(axis=1)
+        return qpos[:, self._fingers].sum(axis=1)
 
     @staticmethod
     def ee_velocity(site_jac: np.ndarray, qvel: np.ndarray) -> np.ndarray:
@@ -94,21 +93,25 @@ class Panda:
         target[:, 2] = np.maximum(target[:, 2], 0.0)
         err = np.empty((len(action), 6))
         err[:, :3] = target - site_pos
-        # Rotation error as the axis-angle-like vector 0.5 * sum_i (r_i x r*_i) over the columns of
-        # the current and target rotations: the vee of the skew part of A = R* R^T, one product.
-        a = self.target_rotation @ site_mat.transpose(0, 2, 1)
-        err[:, 3:] = 0.5 * (a[:, _VEE_ROWS, _VEE_COLS] - a[:, _VEE_COLS, _VEE_ROWS])
+        # Rotation error to the target pose R* = diag(1, -1, -1) (pointing down, fingers opening
+        # along world y: panda-gym's): the vee of the skew part of A = R* R^T, i.e. 0.5 * sum_i
+        # (r_i x r*_i) over the columns. With R* diagonal, A[i, j] = R*[i, i] R[j, i], so the
+        # three entries are read off R directly (the same numbers as the product, bit for bit).
+        r = site_mat
+        err[:, 3] = 0.5 * (r[:, 2, 1] - r[:, 1, 2])
+        err[:, 4] = 0.5 * (r[:, 2, 0] + r[:, 0, 2])
+        err[:, 5] = 0.5 * (-r[:, 0, 1] - r[:, 1, 0])
 
         # dq = J+ err + (I - J+ J) v with J+ = J^T (J J^T + d^2 I)^-1 and v the null-space pull,
         # folded into one solve: dq = v + J^T (J J^T + d^2 I)^-1 (err - J v). One 6x6 solve per
         # world instead of an inverse and three products: the single-world path pays per call.
-        jac = site_jac[:, :, self.arm_dof_adr]  # [N, 6, 7]
+        jac = site_jac[:, :, self._arm_dof]  # [N, 6, 7]
         jac_t = jac.transpose(0, 2, 1)
         q = self.arm_qpos(qpos)
         pull = self.nullspace_gain * (NEUTRAL_ARM_QPOS - q)
         residual = err[:, :, None] - jac @ pull[:, :, None]
         dq = pull + (jac_t @ np.linalg.solve(jac @ jac_t + self._damping, residual))[:, :, 0]
         # Clipped by hand: np.clip's dispatch costs more than the two ufuncs on a few rows.
-        ctrl[:, self.arm_actuators] = np.minimum(np.maximum(q + dq, self.arm_lower), self.arm_upper)
+        ctrl[:, self._arm_ctrl] = np.minimum(np.maximum(q + dq, self.arm_lower), self.arm_upper)
         width = self.gripper_width(qpos) + action[:, 3] * self.gripper_step
         ctrl[:, self.gripper_actuator] = np.minimum(np.maximum(width, 0.0), MAX_GRIPPER_WIDTH)

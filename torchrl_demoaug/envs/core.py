@@ -14,9 +14,10 @@ import numpy as np
 from torchrl_demoaug.envs.layout import BLOCK_EULER, BLOCK_POSITION, OBJECT_OBS_DIM, obs_dim, pack_block, pack_observation
 from torchrl_demoaug.robot import ACTION_DIM, EE_SITE, Panda
 from torchrl_demoaug.sim import BatchedWorlds, build_model
+from torchrl_demoaug.sim.addressing import as_index
 from torchrl_demoaug.sim.mjcf import ROBOT_PREFIX
 from torchrl_demoaug.sim.randomization import Randomization, WorldDraw, draw
-from torchrl_demoaug.sim.rotations import quat_to_euler, rotate_by_quat
+from torchrl_demoaug.sim.rotations import mat_to_euler
 from torchrl_demoaug.tasks import Task
 
 N_SUBSTEPS = 20  # 20 x 2 ms = one 40 ms control step (25 Hz), as panda-gym
@@ -73,13 +74,12 @@ class TaskSimulation:
         self.robot = Panda(model, gripper_action_scale)
         self.obj_qpos_adr = np.array([model.joint(f"{o.name}/joint").qposadr[0] for o in task.objects], dtype=int)
         self.obj_dof_adr = np.array([model.joint(f"{o.name}/joint").dofadr[0] for o in task.objects], dtype=int)
-        # qpos / qvel addresses of every block's fields, [n_obj, 3 or 4] (a free joint: position,
-        # quaternion; linear, angular velocity).
-        qa, va = self.obj_qpos_adr.reshape(-1, 1), self.obj_dof_adr.reshape(-1, 1)
-        self._block_position_adr = qa + np.arange(3)
-        self._block_quat_adr = qa + 3 + np.arange(4)
-        self._block_linear_adr = va + np.arange(3)
-        self._block_angular_adr = va + 3 + np.arange(3)
+        # Every block's free joint holds 7 qpos (position, quaternion) and 6 qvel (linear, angular
+        # velocity). build_model lays the blocks out back to back, so all of them read as one slice
+        # of each, viewed as [N, n_obj, 7] and [N, n_obj, 6].
+        self._block_qpos = as_index(self.obj_qpos_adr[:, None] + np.arange(7))
+        self._block_qvel = as_index(self.obj_dof_adr[:, None] + np.arange(6))
+        self._block_bodies = as_index([model.joint(f"{o.name}/joint").bodyid[0] for o in task.objects])
         self.target_mocap_ids = np.array([model.body(f"{t.name}_target/marker").mocapid[0] for t in task.targets])
         self.obs_dim = obs_dim(len(task.objects))
         self.goal_dim = task.goal_dim
@@ -227,14 +227,15 @@ class TaskSimulation:
         action = np.asarray(action, dtype=np.float64)
         if action.shape != (self.num_worlds, self.action_dim):
             raise ValueError(f"action must have shape {(self.num_worlds, self.action_dim)}, got {action.shape}")
-        bad = ~np.isfinite(action)
-        if bad.any():
-            world, dim = np.argwhere(bad)[0]
+        # One reduction on the hot path (its sum is non-finite if any entry is); the search only then.
+        if not np.isfinite(action.sum()) and not (finite := np.isfinite(action)).all():
+            world, dim = np.argwhere(~finite)[0]
             raise ValueError(
                 f"non-finite action {action[world, dim]} in world {world}, dimension {dim} "
-                f"({int(bad.any(axis=1).sum())} world(s) affected); no world was stepped"
+                f"({int((~finite).any(axis=1).sum())} world(s) affected); no world was stepped"
             )
-        action = np.clip(action, -1.0, 1.0)
+        # Clipped by hand: np.clip's dispatch costs more than the two ufuncs on a few rows.
+        action = np.minimum(np.maximum(action, -1.0), 1.0)
         if self._delays_actions:
             action = self._delay(action)
         w = self.worlds
@@ -251,19 +252,28 @@ class TaskSimulation:
         return StepResult(obs, reward, truncated, unstable)
 
     # -- read-out ---------------------------------------------------------------
+    def _blocks_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every block's free-joint ``qpos [N, n_obj, 7]`` and ``qvel [N, n_obj, 6]`` (views where the
+        addresses are consecutive)."""
+        n, k = self.num_worlds, len(self.obj_qpos_adr)
+        w = self.worlds
+        return w.qpos[:, self._block_qpos].reshape(n, k, 7), w.qvel[:, self._block_qvel].reshape(n, k, 6)
+
     def object_positions(self) -> np.ndarray:
-        """Block positions ``[N, n_obj, 3]``."""
-        return self.worlds.qpos[:, self._block_position_adr]
+        """Block positions ``[N, n_obj, 3]`` (a copy)."""
+        return self._blocks_state()[0][..., :3].copy()
 
     def observe(self) -> Observation:
         """The observation in envs/layout.py's layout, the goals and the success flags of every world."""
         w, robot = self.worlds, self.robot
-        # Every block's fields at once ([N, n_obj, ...]): one gather per field, not per block.
-        positions = w.qpos[:, self._block_position_adr]
-        quat = w.qpos[:, self._block_quat_adr]
-        # MuJoCo's free-joint angular velocity is in the body frame; report it in the world frame.
-        angular = rotate_by_quat(quat, w.qvel[:, self._block_angular_adr])
-        blocks = pack_block(positions, quat_to_euler(quat), w.qvel[:, self._block_linear_adr], angular)
+        block_qpos, block_qvel = self._blocks_state()
+        positions = block_qpos[..., :3]
+        # Orientation from MuJoCo's rotation matrices (already computed: one product and three
+        # angles instead of quaternion algebra). The free joint's angular velocity is in the body
+        # frame; reported in the world frame.
+        orientation = w.body_mat[:, self._block_bodies]  # [N, n_obj, 3, 3]
+        angular = (orientation @ block_qvel[..., 3:, None])[..., 0]
+        blocks = pack_block(positions, mat_to_euler(orientation), block_qvel[..., :3], angular)
         if self._senses and blocks.shape[1]:
             blocks = self._sense(blocks)
         observation = pack_observation(

@@ -12,7 +12,7 @@ import cv2
 import mujoco
 import numpy as np
 
-from torchrl_demoaug.envs.core import quat_to_euler
+from torchrl_demoaug.sim.rotations import quat_to_euler
 
 # A MuJoCo camera looks along its -z axis with y up; an OpenCV camera looks
 # along +z with y down. Right-multiplying a MuJoCo camera's orientation by this

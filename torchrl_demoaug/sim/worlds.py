@@ -26,7 +26,8 @@ class BatchedWorlds:
 
     Batched state, refreshed after every step and reset:
     ``qpos [N, nq]``, ``qvel [N, nv]``, ``site_pos [N, 3]``, ``site_mat [N, 3, 3]``
-    and ``site_jac [N, 6, nv]`` (translational rows first) of ``tracked_site``.
+    and ``site_jac [N, 6, nv]`` (translational rows first) of ``tracked_site``, and every
+    body's world orientation ``body_mat [N, nbody, 3, 3]``.
     """
 
     def __init__(
@@ -54,6 +55,7 @@ class BatchedWorlds:
         self.site_pos = np.zeros((n, 3))
         self.site_mat = np.zeros((n, 3, 3))
         self.site_jac = np.zeros((n, 6, nv))
+        self.body_mat = np.zeros((n, model.nbody, 3, 3))
         self.unstable = np.zeros(n, dtype=bool)
         threads = num_threads if num_threads is not None else min(os.cpu_count() or 1, num_worlds)
         threads = max(1, min(threads, num_worlds))
@@ -75,7 +77,9 @@ class BatchedWorlds:
         that went unstable (non-finite state, or MuJoCo's own bad-state reset)."""
         self._ctrl = ctrl
         self._run(self._step_chunk)
-        self.unstable |= ~(np.isfinite(self.qpos).all(axis=1) & np.isfinite(self.qvel).all(axis=1))
+        # One test per world: a row sum is non-finite if any entry is (inf - inf is nan), and
+        # also if finite entries are so huge that it overflows, which is a blow-up too.
+        self.unstable |= ~np.isfinite(self.qpos.sum(axis=1) + self.qvel.sum(axis=1))
         return self.unstable.copy()
 
     def _run(self, fn) -> None:
@@ -107,6 +111,7 @@ class BatchedWorlds:
         self.qvel[i] = data.qvel
         self.site_pos[i] = data.site_xpos[self._site_id]
         self.site_mat[i] = data.site_xmat[self._site_id].reshape(3, 3)
+        self.body_mat[i] = data.xmat.reshape(-1, 3, 3)
 
     # -- state ------------------------------------------------------------------
     def set_state(self, i: int, qpos: np.ndarray, ctrl: np.ndarray, mocap_pos: np.ndarray | None = None) -> None:

@@ -21,7 +21,8 @@ OBJECT_XY_RANGE = 0.15  # object starts and goals: U(-0.15, 0.15) on x and y (pa
 def _norm_last(x):
     if isinstance(x, torch.Tensor):
         return torch.linalg.vector_norm(x, dim=-1)
-    return np.linalg.norm(x, axis=-1)
+    # What np.linalg.norm computes for real input, without its dispatch (every env step calls this).
+    return np.sqrt(np.add.reduce(x * x, axis=-1))
 
 
 @dataclass(frozen=True)
