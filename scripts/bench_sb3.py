@@ -127,7 +127,7 @@ def main() -> None:
     config = {"name": f"{args.task}_sb3_ddpg_her", "seed": args.seed, "env": {"task": args.task},
               "demo": {"source": "none"}, "sb3": vars(args) | {"out": str(run_dir)}}
     OmegaConf.save(OmegaConf.create(config), run_dir / "train_config.yaml")
-    provenance = RunProvenance(run_dir, "cpu", resuming=False)
+    provenance = RunProvenance(run_dir, "cpu", resuming=False, torch_threads=args.torch_threads)
 
     env = gym.make(GYM_IDS[args.task])
     model = DDPG(

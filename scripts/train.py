@@ -108,7 +108,7 @@ def main(cfg: DictConfig) -> float:
         if demos is not None:
             buffer.storage.add_demos(demos)
 
-    provenance = RunProvenance(run_dir, cfg.device, resuming)
+    provenance = RunProvenance(run_dir, cfg.device, resuming, torch_threads=update_threads)
     wandb_logger = make_wandb_logger(cfg.logger, run_dir, run_id)
     metrics = MetricsCSV(run_dir / "metrics.csv", resume_after_epoch=start_epoch - 1 if checkpoint else None)
     collector = make_collector(cfg, env, agent.exploration_policy)

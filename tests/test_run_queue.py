@@ -61,7 +61,9 @@ def test_a_demo_arm_runs_reads_its_shared_buffer_is_filed_and_is_skipped_next_ti
     out = queue(tmp_path, "push_drag:0")
     assert "making the demo buffer" in out and "done push_drag seed 0" in out
     record = tmp_path / "results" / "push" / "push_drag" / "seed0"
-    assert json.loads((record / "provenance.json").read_text())["status"] == "complete"
+    provenance = json.loads((record / "provenance.json").read_text())
+    assert provenance["status"] == "complete"
+    assert provenance["segments"][0]["machine"]["torch_threads"] == 1  # what the updates ran on
     assert json.loads((record / "demo_buffer.json").read_text())["n_episodes"] == 16
     config = (tmp_path / "runs" / "push" / "push_drag" / "seed0" / "train_config.yaml").read_text()
     assert "torch_threads: 1" in config and "push_push_drag_16_authors_g0.3/buffer" in config

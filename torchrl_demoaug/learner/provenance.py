@@ -44,7 +44,9 @@ def code_version() -> dict:
 
 
 class RunProvenance:
-    def __init__(self, run_dir: Path, device: str, resuming: bool):
+    def __init__(self, run_dir: Path, device: str, resuming: bool, torch_threads: int):
+        """``torch_threads``: the intra-op threads the updates run on (train.py collects on one and
+        sets the updates' count per phase, so the process's count at any one moment would not tell)."""
         self.path = Path(run_dir) / FILE
         if resuming and self.path.is_file():
             self.record = json.loads(self.path.read_text())
@@ -58,7 +60,7 @@ class RunProvenance:
                 "machine": {
                     "hostname": platform.node(),
                     "cpu_cores": os.cpu_count(),
-                    "torch_threads": torch.get_num_threads(),
+                    "torch_threads": torch_threads,
                     "device": device,
                     "torch": torch.__version__,
                 },
