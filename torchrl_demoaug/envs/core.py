@@ -70,7 +70,8 @@ class TaskSimulation:
         self.num_worlds = num_worlds
         model = build_model(task.objects, task.targets)
         self.model = model
-        self.worlds = BatchedWorlds(model, num_worlds, EE_SITE, N_SUBSTEPS, num_threads)
+        block_bodies = [model.joint(f"{o.name}/joint").bodyid[0] for o in task.objects]
+        self.worlds = BatchedWorlds(model, num_worlds, EE_SITE, N_SUBSTEPS, num_threads, tracked_bodies=block_bodies)
         self.robot = Panda(model, gripper_action_scale)
         self.obj_qpos_adr = np.array([model.joint(f"{o.name}/joint").qposadr[0] for o in task.objects], dtype=int)
         self.obj_dof_adr = np.array([model.joint(f"{o.name}/joint").dofadr[0] for o in task.objects], dtype=int)
@@ -79,7 +80,6 @@ class TaskSimulation:
         # of each, viewed as [N, n_obj, 7] and [N, n_obj, 6].
         self._block_qpos = as_index(self.obj_qpos_adr[:, None] + np.arange(7))
         self._block_qvel = as_index(self.obj_dof_adr[:, None] + np.arange(6))
-        self._block_bodies = as_index([model.joint(f"{o.name}/joint").bodyid[0] for o in task.objects])
         self.target_mocap_ids = np.array([model.body(f"{t.name}_target/marker").mocapid[0] for t in task.targets])
         self.obs_dim = obs_dim(len(task.objects))
         self.goal_dim = task.goal_dim
@@ -271,7 +271,7 @@ class TaskSimulation:
         # Orientation from MuJoCo's rotation matrices (already computed: one product and three
         # angles instead of quaternion algebra). The free joint's angular velocity is in the body
         # frame; reported in the world frame.
-        orientation = w.body_mat[:, self._block_bodies]  # [N, n_obj, 3, 3]
+        orientation = w.body_mat  # the blocks' [N, n_obj, 3, 3]
         angular = (orientation @ block_qvel[..., 3:, None])[..., 0]
         blocks = pack_block(positions, mat_to_euler(orientation), block_qvel[..., :3], angular)
         if self._senses and blocks.shape[1]:

@@ -26,8 +26,8 @@ class BatchedWorlds:
 
     Batched state, refreshed after every step and reset:
     ``qpos [N, nq]``, ``qvel [N, nv]``, ``site_pos [N, 3]``, ``site_mat [N, 3, 3]``
-    and ``site_jac [N, 6, nv]`` (translational rows first) of ``tracked_site``, and every
-    body's world orientation ``body_mat [N, nbody, 3, 3]``.
+    and ``site_jac [N, 6, nv]`` (translational rows first) of ``tracked_site``, and the world
+    orientation ``body_mat [N, len(tracked_bodies), 3, 3]`` of the ``tracked_bodies`` (ids).
     """
 
     def __init__(
@@ -37,6 +37,7 @@ class BatchedWorlds:
         tracked_site: str,
         n_substeps: int,
         num_threads: int | None = None,
+        tracked_bodies=(),
     ):
         if num_worlds < 1:
             raise ValueError(f"num_worlds must be >= 1, got {num_worlds}")
@@ -55,7 +56,8 @@ class BatchedWorlds:
         self.site_pos = np.zeros((n, 3))
         self.site_mat = np.zeros((n, 3, 3))
         self.site_jac = np.zeros((n, 6, nv))
-        self.body_mat = np.zeros((n, model.nbody, 3, 3))
+        self._body_ids = np.asarray(tracked_bodies, dtype=int)
+        self.body_mat = np.zeros((n, len(self._body_ids), 3, 3))
         self.unstable = np.zeros(n, dtype=bool)
         threads = num_threads if num_threads is not None else min(os.cpu_count() or 1, num_worlds)
         threads = max(1, min(threads, num_worlds))
@@ -111,7 +113,7 @@ class BatchedWorlds:
         self.qvel[i] = data.qvel
         self.site_pos[i] = data.site_xpos[self._site_id]
         self.site_mat[i] = data.site_xmat[self._site_id].reshape(3, 3)
-        self.body_mat[i] = data.xmat.reshape(-1, 3, 3)
+        self.body_mat[i] = data.xmat[self._body_ids].reshape(-1, 3, 3)
 
     # -- state ------------------------------------------------------------------
     def set_state(self, i: int, qpos: np.ndarray, ctrl: np.ndarray, mocap_pos: np.ndarray | None = None) -> None:
