@@ -35,6 +35,7 @@ from pathlib import Path
 from hydra import compose, initialize_config_dir
 
 from torchrl_demoaug.demos.buffer import METADATA_FILE
+from torchrl_demoaug.learner.checkpoint import find_checkpoint
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -56,7 +57,7 @@ class Run:
         provenance = self.directory / "provenance.json"
         if provenance.is_file() and json.loads(provenance.read_text()).get("status") == "complete":
             return "complete"
-        if (self.directory / "checkpoints").is_dir() and any((self.directory / "checkpoints").iterdir()):
+        if find_checkpoint(self.directory) is not None:
             return "resumable"
         return "new"
 

@@ -45,6 +45,10 @@ def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool]:
     """The config to train with, the run directory, and whether this is a resume."""
     if not cfg.resume:
         run_dir = Path(hydra.core.hydra_config.HydraConfig.get().runtime.output_dir)
+        held = [name for name in ("metrics.csv", "checkpoint", "checkpoint.previous") if (run_dir / name).exists()]
+        if held:  # a fixed hydra.run.dir pointing at an earlier run: starting over would erase its record
+            raise FileExistsError(f"{run_dir} already holds a run ({', '.join(held)}); continue it with "
+                                  f"resume={run_dir}, or give the new run another hydra.run.dir")
         OmegaConf.save(cfg, run_dir / "train_config.yaml")
         return cfg, run_dir, False
     run_dir = Path(cfg.resume)

@@ -32,6 +32,18 @@ def test_the_shared_demo_buffer_is_made_with_the_runs_settings(tmp_path):
 
 
 
+def test_a_run_with_a_checkpoint_is_resumed_and_a_finished_one_skipped(tmp_path):
+    run = run_queue.Run("push_drag", 0, tmp_path / "seed0")
+    assert run.status() == "new"
+    (run.directory / "checkpoint.writing").mkdir(parents=True)  # a first checkpoint cut half-way is not one
+    assert run.status() == "new"
+    (run.directory / "checkpoint").mkdir()
+    (run.directory / "checkpoint" / "state.pt").write_bytes(b"")
+    assert run.status() == "resumable"
+    (run.directory / "provenance.json").write_text(json.dumps({"status": "complete"}))
+    assert run.status() == "complete"
+
+
 def test_a_non_human_arm_shares_the_buffer_of_the_agent_that_made_its_demonstration(tmp_path):
     run = tmp_path / "pick_and_place_human" / "seed0"
     run.mkdir(parents=True)

@@ -58,6 +58,9 @@ def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):
     train(tmp_path, "+exp=pick_and_place_human", *common, "epochs=1", f"hydra.run.dir={run}")
     state = torch.load(run / "checkpoint" / "state.pt", weights_only=False)
     assert state["epoch"] == 0
+    # Starting a new run in the same directory would erase this one's record: refused, with the way to resume.
+    again = train(tmp_path, "+exp=pick_and_place_human", *common, "epochs=1", f"hydra.run.dir={run}", check=False)
+    assert again.returncode != 0 and f"already holds a run (metrics.csv, checkpoint); continue it with resume={run}" in again.stderr
     # A crash after logging epoch 1 but before its checkpoint: the row must not survive the resume.
     with (run / "metrics.csv").open("a") as f:
         f.write("1,0.777,,,,,,,,,,,\n")
