@@ -72,8 +72,11 @@ def loss_means(losses: list) -> dict:
         values = [out[key] for out in losses for key in keys if key in out.keys()]
         return torch.stack(values).mean().item() if values else float("nan")
 
-    return {"loss_actor": mean(("loss_actor",)), "loss_critic": mean(("loss_value", "loss_qvalue")),
-            "mean_q": mean(("pred_value",))}
+    means = {"loss_actor": mean(("loss_actor",)), "loss_critic": mean(("loss_value", "loss_qvalue")),
+             "mean_q": mean(("pred_value",))}
+    # Behaviour cloning (algo.bc_weight > 0): its loss, and the share of demo rows the Q-filter let through.
+    means.update({key: mean((key,)) for key in ("bc_loss", "bc_accepted") if any(key in out.keys() for out in losses)})
+    return means
 
 
 @hydra.main(config_path="../conf", config_name="train", version_base="1.3")
