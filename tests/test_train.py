@@ -104,6 +104,18 @@ def test_bad_configs_are_refused_with_the_fix(overrides, message):
     assert message in str(refused.value)
 
 
+@pytest.mark.parametrize("preset", sorted(path.stem for path in (ROOT / "conf" / "exp").glob("*.yaml")))
+def test_every_preset_composes_and_passes_validation(preset):
+    from hydra import compose, initialize_config_dir
+
+    from torchrl_demoaug.learner.factories import validate
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=[f"+exp={preset}"])
+    validate(cfg)
+    assert cfg.name == preset  # plots and records are labelled by it
+
+
 def test_a_bad_config_fails_the_script_before_training(tmp_path):
     result = train(tmp_path, "resume=/nonexistent/run", f"hydra.run.dir={tmp_path / 'run'}", check=False)
     assert result.returncode != 0
