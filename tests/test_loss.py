@@ -15,9 +15,9 @@ from torchrl_demoaug.learner.loss import total_loss, update_losses, updates_acto
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 
-def _learner(algo: str):
+def _learner(algo: str, *overrides: str):
     with initialize_config_dir(config_dir=CONF, version_base="1.3"):
-        cfg = compose("train", overrides=["env=push", f"algo={algo}"])
+        cfg = compose("train", overrides=["env=push", f"algo={algo}", *overrides])
     env = PandaEnv("push", num_worlds=1, seed=0)
     agent = make_agent(19, 3, 4, cfg.algo)
     loss, _, optimizer = make_loss(cfg, agent, env)
@@ -81,3 +81,15 @@ def test_q_filtered_cloning_pulls_the_actor_to_the_demo_actions_it_rates_higher(
     assert last["bc_loss"] < 0.5 * first["bc_loss"]
     loss.bc_weight = 0.0
     assert "bc_loss" not in update_losses(loss, batch).keys()
+
+
+@pytest.mark.parametrize("algo", ["ddpg", "td3", "sac"])
+def test_the_layer_normalised_critic_normalises_every_hidden_layer_and_trains(algo):
+    cfg, agent, loss, optimizer = _learner(algo, "algo.critic_layer_norm=true")
+    norms = [m for m in agent.critic.modules() if isinstance(m, torch.nn.LayerNorm)]
+    assert [m.normalized_shape for m in norms] == [(width,) for width in cfg.algo.hidden]
+    critic = _snapshot(loss.qvalue_network_params if algo != "ddpg" else loss.value_network_params)
+    _one_update(agent, loss, optimizer, 0, 1)
+    assert _changed(critic, loss.qvalue_network_params if algo != "ddpg" else loss.value_network_params)
+    _, plain, _, _ = _learner(algo)
+    assert not any(isinstance(m, torch.nn.LayerNorm) for m in plain.critic.modules())

@@ -5,5 +5,6 @@ lr_actor: 0.001
 lr_critic: 0.001
 tau: 0.05              # soft target update, once per cycle
 hidden: [256, 256, 256]
+critic_layer_norm: false  # true: LayerNorm after each critic hidden layer (Ball et al. 2023); not in the paper code
 norm_eps: 0.01
 norm_clip: 5.0

@@ -43,6 +43,6 @@ def make_agent(obs_dim: int, goal_dim: int, action_dim: int, cfg) -> Agent:
     return Agent(
         normalizer=ObservationGoalNormalizer(obs_dim, goal_dim, eps=cfg.norm_eps, clip=cfg.norm_clip),
         actor=(make_stochastic_actor if stochastic else make_actor)(obs_dim, goal_dim, action_dim, hidden),
-        critic=make_critic(obs_dim, goal_dim, action_dim, hidden),
+        critic=make_critic(obs_dim, goal_dim, action_dim, hidden, layer_norm=cfg.critic_layer_norm),
         exploration=None if stochastic else GaussianAndRandomActions(cfg.noise_sigma, cfg.random_action_share),
     )

@@ -24,7 +24,7 @@ from torchrl_demoaug.tasks import TASKS, Task, make_task
 
 # The keys of each conf/algo/<name>.yaml beside those of conf/algo/_shared.yaml: an override
 # of a key an algorithm does not read is refused instead of silently ignored.
-SHARED_ALGO_KEYS = {"name", "gamma", "lr_actor", "lr_critic", "tau", "hidden", "norm_eps", "norm_clip"}
+SHARED_ALGO_KEYS = {"name", "gamma", "lr_actor", "lr_critic", "tau", "hidden", "critic_layer_norm", "norm_eps", "norm_clip"}
 ALGO_KEYS = {
     "ddpg": {"action_l2", "clip_target", "noise_sigma", "random_action_share", "bc_weight"},
     "td3": {"policy_noise", "noise_clip", "policy_delay", "noise_sigma", "random_action_share"},

@@ -27,9 +27,16 @@ def make_actor(obs_dim: int, goal_dim: int, action_dim: int, hidden: tuple[int, 
     return TensorDictModule(_Concat(mlp, squash=True), in_keys=ACTOR_IN_KEYS, out_keys=["action"])
 
 
-def make_critic(obs_dim: int, goal_dim: int, action_dim: int, hidden: tuple[int, ...] = (256, 256, 256)) -> ValueOperator:
-    """``Q(obs, goal, action)``, writing ``state_action_value``."""
-    mlp = MLP(in_features=obs_dim + goal_dim + action_dim, out_features=1, num_cells=list(hidden), activation_class=nn.ReLU)
+def make_critic(obs_dim: int, goal_dim: int, action_dim: int, hidden: tuple[int, ...] = (256, 256, 256),
+                layer_norm: bool = False) -> ValueOperator:
+    """``Q(obs, goal, action)``, writing ``state_action_value``.
+
+    ``layer_norm``: a LayerNorm after each hidden layer (before its ReLU), which keeps the
+    critic's features bounded when it is updated many times per collected step (Ball et al.
+    2023, "Efficient online RL with offline data"); not in the paper code."""
+    norm = {"norm_class": nn.LayerNorm, "norm_kwargs": [{"normalized_shape": width} for width in hidden]} if layer_norm else {}
+    mlp = MLP(in_features=obs_dim + goal_dim + action_dim, out_features=1, num_cells=list(hidden),
+              activation_class=nn.ReLU, **norm)
     return ValueOperator(_Concat(mlp, squash=False), in_keys=[*ACTOR_IN_KEYS, "action"])
 
 
