@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -148,6 +149,10 @@ def finish(run: Run, into: Path) -> None:
     print(f"done {run.arm} seed {run.seed}: {(filed.stdout or filed.stderr).strip()}", flush=True)
 
 
+def interrupted(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
 def main() -> None:
     argv = sys.argv[1:]
     overrides = argv[argv.index("--") + 1:] if "--" in argv else []
@@ -178,6 +183,7 @@ def main() -> None:
         else:
             waiting.append(run)
     active: list[Run] = []
+    signal.signal(signal.SIGTERM, interrupted)  # a kill of the queue stops its runs too (they resume next time)
     try:
         while waiting or active:
             while waiting and len(active) < args.parallel:
@@ -191,7 +197,10 @@ def main() -> None:
     except KeyboardInterrupt:
         for run in active:
             run.process.terminate()
-        raise
+        for run in active:
+            run.process.wait()
+            print(f"stopped {run.arm} seed {run.seed}: resumable from its last checkpoint", flush=True)
+        raise SystemExit(130) from None
 
 
 if __name__ == "__main__":

@@ -25,7 +25,9 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from torchrl_demoaug.learner.agent import make_agent
-from torchrl_demoaug.learner.checkpoint import TrainingState, find_checkpoint, load_checkpoint, save_checkpoint
+from torchrl_demoaug.learner.checkpoint import (
+    TrainingState, claim_run_directory, find_checkpoint, load_checkpoint, save_checkpoint,
+)
 from torchrl_demoaug.learner.demo_sources import initial_demo_episodes
 from torchrl_demoaug.learner.evaluation import evaluate, record_video
 from torchrl_demoaug.learner.factories import (
@@ -44,13 +46,7 @@ OmegaConf.register_new_resolver("resume_or", lambda resume, default: resume if r
 def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool]:
     """The config to train with, the run directory, and whether this is a resume."""
     if not cfg.resume:
-        run_dir = Path(hydra.core.hydra_config.HydraConfig.get().runtime.output_dir)
-        held = [name for name in ("metrics.csv", "checkpoint", "checkpoint.previous") if (run_dir / name).exists()]
-        if held:  # a fixed hydra.run.dir pointing at an earlier run: starting over would erase its record
-            raise FileExistsError(f"{run_dir} already holds a run ({', '.join(held)}); continue it with "
-                                  f"resume={run_dir}, or give the new run another hydra.run.dir")
-        OmegaConf.save(cfg, run_dir / "train_config.yaml")
-        return cfg, run_dir, False
+        return cfg, Path(hydra.core.hydra_config.HydraConfig.get().runtime.output_dir), False
     run_dir = Path(cfg.resume)
     if not (run_dir / "train_config.yaml").is_file():
         raise FileNotFoundError(f"resume={run_dir}: no train_config.yaml there; pass the directory of a run")
@@ -83,6 +79,9 @@ def loss_means(losses: list) -> dict:
 def main(cfg: DictConfig) -> float:
     cfg, run_dir, resuming = run_config(cfg)
     validate(cfg)
+    run_lock = claim_run_directory(run_dir, new_run=not resuming)  # no second process trains into run_dir
+    if not resuming:
+        OmegaConf.save(cfg, run_dir / "train_config.yaml")
     torch.manual_seed(cfg.seed)
     update_threads = cfg.torch_threads or os.cpu_count() or 1
     device = torch.device(cfg.device)
@@ -201,6 +200,7 @@ def main(cfg: DictConfig) -> float:
     progress.close()
     collector.shutdown()
     eval_env.close()
+    run_lock.close()
     final = metrics.rows[-1]["eval_success"] if metrics.rows else float("nan")
     log.info("done: %s, final eval success %s", run_dir, final)
     return float(final)

@@ -83,3 +83,30 @@ def test_a_demo_arm_runs_reads_its_shared_buffer_is_filed_and_is_skipped_next_ti
     again = queue(tmp_path, "push_drag:0")
     assert "complete already: push_drag seed 0" in again
     assert "making the demo buffer" not in again and "started" not in again
+
+
+def test_a_killed_queue_stops_its_runs_and_a_second_trainer_cannot_join_one(tmp_path):
+    import signal
+    import time
+
+    env = {**os.environ, "WANDB_MODE": "offline", "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    command = [sys.executable, str(ROOT / "scripts" / "run_queue.py"), "push_baseline:0", "--root", str(tmp_path / "runs"),
+               "--into", str(tmp_path / "results"), "--", "scale=ci", "epochs=50", "logger.wandb=false",
+               "video_every=0"]
+    queue_process = subprocess.Popen(command, cwd=tmp_path, env=env, stdout=subprocess.PIPE, text=True)
+    run = tmp_path / "runs" / "push" / "push_baseline" / "seed0"
+    lock = run / ".training"
+    deadline = time.monotonic() + 300
+    while not (lock.is_file() and lock.read_text().startswith("pid") and (run / "train_config.yaml").is_file()):
+        assert time.monotonic() < deadline and queue_process.poll() is None, "the run never started"
+        time.sleep(0.5)
+    trainer = int(lock.read_text().split()[1])
+    # The same run started by hand beside the queue's is refused (a resume would interleave checkpoints).
+    second = subprocess.run([sys.executable, str(ROOT / "scripts" / "train.py"), f"resume={run}"], cwd=tmp_path,
+                            env=env, capture_output=True, text=True, timeout=300)
+    assert second.returncode != 0 and "is being trained by another process" in second.stderr
+    queue_process.send_signal(signal.SIGTERM)
+    out, _ = queue_process.communicate(timeout=120)
+    assert "stopped push_baseline seed 0: resumable" in out
+    with pytest.raises(ProcessLookupError):
+        os.kill(trainer, 0)

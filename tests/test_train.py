@@ -189,3 +189,13 @@ def test_the_stop_rule_waits_for_consecutive_evaluations_or_the_budget():
     float32_share = "0.8999999761581421"
     assert "2 evaluations in a row" in stop_rule_met(stop, [{"eval_success": float32_share, "env_steps": 1}] * 2)
     assert stop_rule_met(stop, [{"eval_success": 0.875, "env_steps": 1}] * 2) is None
+
+
+def test_a_run_directory_is_trained_into_by_one_process_at_a_time(tmp_path):
+    from torchrl_demoaug.learner.checkpoint import claim_run_directory
+
+    held = claim_run_directory(tmp_path / "run", new_run=True)
+    with pytest.raises(RuntimeError, match=rf"{tmp_path / 'run'} is being trained by another process \(pid {os.getpid()}\)"):
+        claim_run_directory(tmp_path / "run", new_run=False)
+    held.close()  # the run ended: its directory can be resumed
+    claim_run_directory(tmp_path / "run", new_run=False).close()

@@ -8,13 +8,48 @@ by renames, so a run killed mid-write still has its previous checkpoint.
 
 from __future__ import annotations
 
+import fcntl
+import os
 import shutil
 from pathlib import Path
+from typing import IO
 
 import torch
 from torchrl.checkpoint import GlobalRNGState
 
 STATE_FILE = "state.pt"
+LOCK_FILE = ".training"  # held by the process training into the run directory
+RUN_FILES = ("metrics.csv", "checkpoint", "checkpoint.previous")  # what only an existing run leaves
+
+
+def claim_run_directory(run_dir: Path, new_run: bool) -> IO:
+    """Lock ``run_dir`` for this process (released when it ends, however it ends).
+
+    Two processes training into one directory (a queue started twice, a resume
+    beside the run itself) would interleave checkpoints and metrics, and a new
+    run in an old run's directory would erase its record: both are refused.
+    Keep the returned handle open for as long as the run trains.
+    """
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    handle = (run_dir / LOCK_FILE).open("a+")
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        handle.seek(0)
+        owner = handle.read().strip() or "a process"
+        handle.close()
+        raise RuntimeError(f"{run_dir} is being trained by another process ({owner}); let it finish or stop it first") from None
+    held = [name for name in RUN_FILES if (run_dir / name).exists()]
+    if new_run and held:
+        handle.close()
+        raise FileExistsError(f"{run_dir} already holds a run ({', '.join(held)}); continue it with "
+                              f"resume={run_dir}, or give the new run another hydra.run.dir")
+    handle.seek(0)
+    handle.truncate()
+    handle.write(f"pid {os.getpid()}\n")
+    handle.flush()
+    return handle
 
 
 class TrainingState:
