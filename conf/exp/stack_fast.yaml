@@ -9,6 +9,8 @@ defaults:
   - override /preplay: demo
   - override /buffer: no_her
 algo:
-  bc_weight: 1.0
+  # Nair et al. weigh the cloning term 1000x the actor's RL term; at 1 here the filtered cloning
+  # loss was ~1% of the actor loss (a first run's epochs 0-2), too little to teach anything.
+  bc_weight: 10.0
 epochs: 300
 name: stack_fast
