@@ -93,3 +93,18 @@ def test_the_layer_normalised_critic_normalises_every_hidden_layer_and_trains(al
     assert _changed(critic, loss.qvalue_network_params if algo != "ddpg" else loss.value_network_params)
     _, plain, _, _ = _learner(algo)
     assert not any(isinstance(m, torch.nn.LayerNorm) for m in plain.critic.modules())
+
+
+def test_a_policy_saved_before_the_critic_option_existed_still_loads():
+    from omegaconf import OmegaConf
+
+    from torchrl_demoaug.learner.checkpoint import policy_from_state
+
+    cfg, agent, _, _ = _learner("ddpg")
+    config = OmegaConf.to_container(cfg)
+    del config["algo"]["critic_layer_norm"]  # as in every run saved before it
+    state = {"actor": agent.actor.state_dict(), "normalizer": agent.normalizer.state_dict(),
+             "dims": {"obs": 19, "goal": 3, "action": 4}, "config": config}
+    policy = policy_from_state(state)
+    batch = _buffer(batch_size=8).sample()
+    assert torch.equal(policy(batch.clone())["action"], agent.policy(batch.clone())["action"])
