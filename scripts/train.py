@@ -7,7 +7,7 @@
 
 One epoch = ``cycles_per_epoch`` cycles; a cycle collects one episode in
 every world, stores it, runs ``updates_per_cycle`` updates, then moves the
-target networks once (tau). After each epoch: deterministic evaluation,
+target networks once (tau; or every ``algo.target_update_every`` updates). After each epoch: deterministic evaluation,
 logs, a checkpoint.
 """
 
@@ -34,7 +34,7 @@ from torchrl_demoaug.learner.factories import (
     make_buffer, make_collector, make_eval_env, make_generated_successes, make_loss, make_normalizer_goals,
     make_simulation, make_train_env, validate,
 )
-from torchrl_demoaug.learner.loss import update, updates_actor
+from torchrl_demoaug.learner.loss import moves_targets, update, updates_actor
 from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger, stop_rule_met
 from torchrl_demoaug.learner.provenance import RunProvenance
 from torchrl_demoaug.learner.replay import whole_episodes
@@ -95,6 +95,8 @@ def main(cfg: DictConfig) -> float:
     generated = make_generated_successes(cfg)  # None unless demo=generated_successes
     normalizer_goals = make_normalizer_goals(cfg, buffer)
     policy_delay = cfg.algo.get("policy_delay", 1)  # TD3's; DDPG and SAC move their actor every update
+    # The targets move by tau once per cycle, after its last update (the paper code's), or every N updates.
+    target_every = cfg.algo.target_update_every or cfg.scale.updates_per_cycle
 
     training_state = TrainingState(
         {"loss": loss, "normalizer": agent.normalizer, "optimizer": optimizer, "generated_successes": generated},
@@ -149,7 +151,8 @@ def main(cfg: DictConfig) -> float:
             for index in range(first_update, first_update + cfg.scale.updates_per_cycle):
                 batch = agent.normalizer(buffer.sample().to(device))
                 losses.append(update(loss, optimizer, batch, updates_actor(index, policy_delay)))
-            target_update.step()
+                if moves_targets(index, target_every):
+                    target_update.step()
             collector.update_policy_weights_()
             collect_time += t1 - t0
             update_time += time.perf_counter() - t1

@@ -10,7 +10,7 @@ from tests.test_replay import _buffer
 from torchrl_demoaug.envs import PandaEnv
 from torchrl_demoaug.learner.agent import make_agent
 from torchrl_demoaug.learner.factories import make_loss
-from torchrl_demoaug.learner.loss import total_loss, update_losses, updates_actor
+from torchrl_demoaug.learner.loss import moves_targets, total_loss, update_losses, updates_actor
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -108,3 +108,10 @@ def test_a_policy_saved_before_the_critic_option_existed_still_loads():
     policy = policy_from_state(state)
     batch = _buffer(batch_size=8).sample()
     assert torch.equal(policy(batch.clone())["action"], agent.policy(batch.clone())["action"])
+
+
+def test_the_targets_move_once_per_cycle_by_default_or_every_n_updates():
+    cycle = 40  # updates per cycle; update indices count on across cycles
+    assert [i for i in range(3 * cycle) if moves_targets(i, cycle)] == [39, 79, 119]  # after each cycle's last
+    assert [i for i in range(12) if moves_targets(i, 4)] == [3, 7, 11]
+    assert all(moves_targets(i, 1) for i in range(5))

@@ -85,6 +85,7 @@ def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):
         (["env=push", "algo=sac", "algo.action_l2=0.5"], "Could not override 'algo.action_l2'"),
         (["env=push", "algo=sac", "+algo.noise_sigma=0.1"], "algo=sac does not use algo.noise_sigma"),
         (["env=push", "device=banana"], "device='banana' is not a torch device"),
+        (["env=push", "algo.target_update_every=0"], "algo.target_update_every=0 must be null"),
         (["env=push", "buffer.normalizer_goals=raw"], "use relabelled or collected"),
         (["env=push", "env.randomization=heavy"], "known presets: none, light, paper_hardware"),
         (["env=push", "env.randomization={obs_dropout: [0.2, 0.1]}"], "Randomization.obs_dropout=(0.2, 0.1): min 0.2 > max 0.1"),

@@ -3,7 +3,8 @@
 gamma: 0.98
 lr_actor: 0.001
 lr_critic: 0.001
-tau: 0.05              # soft target update, once per cycle
+tau: 0.05              # soft target update, once per cycle ...
+target_update_every: null  # ... or every N updates (null: once per cycle, after its last update)
 hidden: [256, 256, 256]
 critic_layer_norm: false  # true: LayerNorm after each critic hidden layer (Ball et al. 2023); not in the paper code
 norm_eps: 0.01

@@ -24,7 +24,7 @@ from torchrl_demoaug.tasks import TASKS, Task, make_task
 
 # The keys of each conf/algo/<name>.yaml beside those of conf/algo/_shared.yaml: an override
 # of a key an algorithm does not read is refused instead of silently ignored.
-SHARED_ALGO_KEYS = {"name", "gamma", "lr_actor", "lr_critic", "tau", "hidden", "critic_layer_norm", "norm_eps", "norm_clip"}
+SHARED_ALGO_KEYS = {"name", "gamma", "lr_actor", "lr_critic", "tau", "target_update_every", "hidden", "critic_layer_norm", "norm_eps", "norm_clip"}
 ALGO_KEYS = {
     "ddpg": {"action_l2", "clip_target", "noise_sigma", "random_action_share", "bc_weight"},
     "td3": {"policy_noise", "noise_clip", "policy_delay", "noise_sigma", "random_action_share"},
@@ -51,6 +51,9 @@ def validate(cfg: DictConfig) -> None:
             f"algo={cfg.algo.name} does not use {', '.join(f'algo.{k}' for k in ignored)}; its own keys are "
             f"{', '.join(sorted(ALGO_KEYS[cfg.algo.name]))} (conf/algo/{cfg.algo.name}.yaml)"
         )
+    every = cfg.algo.target_update_every
+    if every is not None and not (isinstance(every, int) and every >= 1):
+        raise ValueError(f"algo.target_update_every={every} must be null (once per cycle, the paper's) or an integer >= 1")
     delay = cfg.algo.get("policy_delay", 1)
     if not (isinstance(delay, int) and delay >= 1):
         raise ValueError(f"algo.policy_delay={delay} must be an integer >= 1 (1: every update, 2: TD3's delay)")

@@ -91,6 +91,14 @@ def updates_actor(update_index: int, policy_delay: int = 1) -> bool:
     return update_index % policy_delay == 0
 
 
+def moves_targets(update_index: int, every: int) -> bool:
+    """Whether the target networks move (by tau) after update number ``update_index``:
+    after every ``every``-th update. The paper code's schedule is ``every = updates_per_cycle``,
+    once per cycle after its last update; a 100-step task like stack then backs its values
+    up by about one step per epoch, which a smaller ``every`` (with a smaller tau) speeds up."""
+    return (update_index + 1) % every == 0
+
+
 def update_losses(loss_module, batch: TensorDictBase, update_actor: bool = True) -> TensorDictBase:
     """The loss terms of one update. On an update that leaves the actor alone only the
     critic's loss is computed (as TorchRL's sota TD3 does): the actor's would be thrown away."""
