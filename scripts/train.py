@@ -26,13 +26,24 @@ from tqdm import tqdm
 
 from torchrl_demoaug.learner.agent import make_agent
 from torchrl_demoaug.learner.checkpoint import (
-    TrainingState, claim_run_directory, find_checkpoint, load_checkpoint, save_checkpoint,
+    TrainingState,
+    claim_run_directory,
+    find_checkpoint,
+    load_checkpoint,
+    save_checkpoint,
 )
 from torchrl_demoaug.learner.demo_sources import initial_demo_episodes
 from torchrl_demoaug.learner.evaluation import evaluate, record_video
 from torchrl_demoaug.learner.factories import (
-    make_buffer, make_collector, make_eval_env, make_generated_successes, make_loss, make_normalizer_goals,
-    make_simulation, make_train_env, validate,
+    make_buffer,
+    make_collector,
+    make_eval_env,
+    make_generated_successes,
+    make_loss,
+    make_normalizer_goals,
+    make_simulation,
+    make_train_env,
+    validate,
 )
 from torchrl_demoaug.learner.loss import moves_targets, update, updates_actor
 from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger, stop_rule_met

@@ -103,7 +103,7 @@ def test_a_killed_queue_stops_its_runs_and_a_second_trainer_cannot_join_one(tmp_
     trainer = int(lock.read_text().split()[1])
     # The same run started by hand beside the queue's is refused (a resume would interleave checkpoints).
     second = subprocess.run([sys.executable, str(ROOT / "scripts" / "train.py"), f"resume={run}"], cwd=tmp_path,
-                            env=env, capture_output=True, text=True, timeout=300)
+                            env=env, capture_output=True, text=True, timeout=300, check=False)
     assert second.returncode != 0 and "is being trained by another process" in second.stderr
     queue_process.send_signal(signal.SIGTERM)
     out, _ = queue_process.communicate(timeout=120)
