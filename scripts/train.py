@@ -7,8 +7,8 @@
 
 One epoch = ``cycles_per_epoch`` cycles; a cycle collects one episode in
 every world, stores it, runs ``updates_per_cycle`` updates, then moves the
-target networks once (tau; or every ``algo.target_update_every`` updates). After each epoch: deterministic evaluation,
-logs, a checkpoint.
+target networks once by tau (or every ``algo.target_update_every`` updates).
+After each epoch: deterministic evaluation, logs, a checkpoint.
 """
 
 from __future__ import annotations

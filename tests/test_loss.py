@@ -88,9 +88,10 @@ def test_the_layer_normalised_critic_normalises_every_hidden_layer_and_trains(al
     cfg, agent, loss, optimizer = _learner(algo, "algo.critic_layer_norm=true")
     norms = [m for m in agent.critic.modules() if isinstance(m, torch.nn.LayerNorm)]
     assert [m.normalized_shape for m in norms] == [(width,) for width in cfg.algo.hidden]
-    critic = _snapshot(loss.qvalue_network_params if algo != "ddpg" else loss.value_network_params)
+    critic_params = loss.value_network_params if algo == "ddpg" else loss.qvalue_network_params
+    critic = _snapshot(critic_params)
     _one_update(agent, loss, optimizer, 0, 1)
-    assert _changed(critic, loss.qvalue_network_params if algo != "ddpg" else loss.value_network_params)
+    assert _changed(critic, critic_params)
     _, plain, _, _ = _learner(algo)
     assert not any(isinstance(m, torch.nn.LayerNorm) for m in plain.critic.modules())
 

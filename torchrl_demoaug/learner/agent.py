@@ -38,12 +38,12 @@ class Agent:
 
 
 def make_agent(obs_dim: int, goal_dim: int, action_dim: int, cfg) -> Agent:
-    # ``cfg`` may be a saved run's algo config from before an option existed: such runs had it off.
     hidden = tuple(cfg.hidden)
     stochastic = cfg.name == "sac"
     return Agent(
         normalizer=ObservationGoalNormalizer(obs_dim, goal_dim, eps=cfg.norm_eps, clip=cfg.norm_clip),
         actor=(make_stochastic_actor if stochastic else make_actor)(obs_dim, goal_dim, action_dim, hidden),
+        # .get: a run saved before the option existed (its policy loaded from the checkpoint) had it off.
         critic=make_critic(obs_dim, goal_dim, action_dim, hidden, layer_norm=cfg.get("critic_layer_norm", False)),
         exploration=None if stochastic else GaussianAndRandomActions(cfg.noise_sigma, cfg.random_action_share),
     )

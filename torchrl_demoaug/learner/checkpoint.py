@@ -18,8 +18,9 @@ import torch
 from torchrl.checkpoint import GlobalRNGState
 
 STATE_FILE = "state.pt"
+CHECKPOINT_DIRS = ("checkpoint", "checkpoint.previous")  # the current one, and the one a swap cut half-way left
 LOCK_FILE = ".training"  # held by the process training into the run directory
-RUN_FILES = ("metrics.csv", "checkpoint", "checkpoint.previous")  # what only an existing run leaves
+RUN_FILES = ("metrics.csv", *CHECKPOINT_DIRS)  # what only an existing run leaves
 
 
 def claim_run_directory(run_dir: Path, new_run: bool) -> IO:
@@ -91,14 +92,13 @@ class TrainingState:
 
 
 def save_checkpoint(run_dir: Path, state: dict, replay_buffer) -> Path:
-    final = Path(run_dir) / "checkpoint"
+    final, previous = (Path(run_dir) / name for name in CHECKPOINT_DIRS)
     staging = Path(run_dir) / "checkpoint.writing"
     if staging.exists():
         shutil.rmtree(staging)
     staging.mkdir(parents=True)
     torch.save(state, staging / STATE_FILE)
     replay_buffer.dumps(staging / "buffer")
-    previous = Path(run_dir) / "checkpoint.previous"
     if final.exists():
         if previous.exists():
             shutil.rmtree(previous)
@@ -111,7 +111,7 @@ def save_checkpoint(run_dir: Path, state: dict, replay_buffer) -> Path:
 
 def find_checkpoint(run_dir: Path) -> Path | None:
     """The newest complete checkpoint of a run (a swap interrupted half-way leaves ``checkpoint.previous``)."""
-    for name in ("checkpoint", "checkpoint.previous"):
+    for name in CHECKPOINT_DIRS:
         path = Path(run_dir) / name
         if (path / STATE_FILE).is_file():
             return path
