@@ -41,6 +41,7 @@ from torchrl_demoaug.learner.factories import (
     make_generated_successes,
     make_loss,
     make_normalizer_goals,
+    make_preplay_curriculum,
     make_simulation,
     make_train_env,
     validate,
@@ -105,12 +106,14 @@ def main(cfg: DictConfig) -> float:
     buffer = make_buffer(cfg, env)
     generated = make_generated_successes(cfg)  # None unless demo=generated_successes
     normalizer_goals = make_normalizer_goals(cfg, buffer)
+    curriculum = make_preplay_curriculum(cfg, env)  # None unless preplay.curriculum is set
     policy_delay = cfg.algo.get("policy_delay", 1)  # TD3's; DDPG and SAC move their actor every update
     # The targets move by tau once per cycle, after its last update (the paper code's), or every N updates.
     target_every = cfg.algo.target_update_every or cfg.scale.updates_per_cycle
 
     training_state = TrainingState(
-        {"loss": loss, "normalizer": agent.normalizer, "optimizer": optimizer, "generated_successes": generated},
+        {"loss": loss, "normalizer": agent.normalizer, "optimizer": optimizer, "generated_successes": generated,
+         "preplay_curriculum": curriculum},
         actor=agent.actor,
         dims={"obs": obs_dim, "goal": goal_dim, "action": env.action_spec.shape[-1]},
         config=OmegaConf.to_container(cfg),
@@ -140,7 +143,7 @@ def main(cfg: DictConfig) -> float:
     stop_reason = stop_rule_met(cfg.stop, metrics.rows)
     for epoch in range(start_epoch, cfg.epochs if stop_reason is None else start_epoch):
         epoch_start, collect_time, update_time = time.perf_counter(), 0.0, 0.0
-        losses, train_success = [], []
+        losses, train_success, preplay_outcomes = [], [], []
         for cycle in range(cycles):
             # collect: one episode in every world (torch on one thread: more would spin against the physics threads)
             torch.set_num_threads(1)
@@ -153,7 +156,13 @@ def main(cfg: DictConfig) -> float:
                 made = generated.generate(cfg.demo.per_success, max_attempts=4 * cfg.demo.per_success)
                 if made is not None and made.shape[0]:
                     buffer.storage.add_demos(made)
-            train_success.append(episodes["next", "is_success"][:, -1].float().mean().item())
+            solved = episodes["next", "is_success"][:, -1].reshape(-1)
+            train_success.append(solved.float().mean().item())
+            if cfg.preplay.enabled:
+                preplayed_steps = episodes["next", "preplay"].reshape(solved.numel(), -1).sum(-1)
+                preplay_outcomes.append(solved[preplayed_steps > 0])
+                if curriculum is not None:
+                    curriculum.observe(preplayed_steps, solved)
             env_steps += collected.numel()
             t1 = time.perf_counter()
             # learn: a share of every batch from the demo storage, hindsight goals on agent rows
@@ -185,6 +194,10 @@ def main(cfg: DictConfig) -> float:
             "env_steps_per_s": round(cycles * cfg.scale.num_worlds * env.task.max_episode_steps / collect_time, 1),
             "updates_per_s": round(cycles * cfg.scale.updates_per_cycle / update_time, 2),
         }
+        if cfg.preplay.enabled:  # how the pre-played episodes end, and where the curriculum hands over
+            row["preplay_success"] = torch.cat(preplay_outcomes).float().mean().item()
+        if curriculum is not None:
+            row["preplay_floor"] = curriculum.floor
         metrics.log(row)
         progress.set_postfix(epoch=epoch, eval=f"{eval_success:.2f}")
         if wandb_logger is not None:

@@ -151,3 +151,29 @@ def test_generated_successes_resume_with_their_sources_and_streams():
     a, b = source.generate(4), restored.generate(4)
     assert torch.equal(a["action"], b["action"]) and torch.equal(a["observation"], b["observation"])
     assert restored.attempts == source.attempts
+
+
+def test_the_configured_tracking_gain_drives_every_follower_of_a_run(monkeypatch):
+    from torchrl_demoaug.learner import demo_sources
+    from torchrl_demoaug.learner.factories import make_generated_successes
+
+    cfg = _config("+exp=stack_curriculum", "demo.n_episodes=1", "demo.num_worlds=4")
+    assert cfg.demo.tracking.position_gain == cfg.preplay.tracking.position_gain == 20.0
+    env = make_train_env(cfg, num_worlds=2)
+    assert env.transform.follower.gains.tolist() == [20.0, 20.0, 20.0, 10.0]  # the gripper's gain stays
+    env.close()
+    used = []
+
+    class RecordingAugmenter(DemoAugmenter):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            used.append(self.follower.gains.tolist())
+
+    monkeypatch.setattr(demo_sources, "DemoAugmenter", RecordingAugmenter)
+    initial_demo_episodes(cfg.demo, cfg.env, lambda n, s: make_simulation(cfg, n, s), 0)
+    assert used == [[20.0, 20.0, 20.0, 10.0]]
+    generated = make_generated_successes(_config("+exp=pick_and_place_generated_successes", "demo.tracking.position_gain=15"))
+    assert generated.gains.tolist() == [15.0, 15.0, 15.0, 10.0]
+    generated.sim.close()
+    # A preset without the option (and a config saved before it) tracks as before.
+    assert make_train_env(_config("+exp=stack_preplay"), num_worlds=2).transform.follower.gains.tolist() == [10.0] * 4

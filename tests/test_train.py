@@ -87,6 +87,10 @@ def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):
         (["env=push", "device=banana"], "device='banana' is not a torch device"),
         (["env=push", "algo.target_update_every=0"], "algo.target_update_every=0 must be null"),
         (["env=push", "buffer.normalizer_goals=raw"], "use relabelled or collected"),
+        (["+exp=stack_curriculum", "preplay=none"], "preplay.curriculum is set but pre-play is off"),
+        (["+exp=stack_curriculum", "collector=process"], "preplay.curriculum needs collector=direct"),
+        (["+exp=stack_curriculum", "~preplay.curriculum.window"], "preplay.curriculum lacks window"),
+        (["+exp=stack_fast", "demo.tracking.position_gain=0"], "tracking position gain must be > 0, got 0"),
         (["env=push", "env.randomization=heavy"], "known presets: none, light, paper_hardware"),
         (["env=push", "env.randomization={obs_dropout: [0.2, 0.1]}"], "Randomization.obs_dropout=(0.2, 0.1): min 0.2 > max 0.1"),
         pytest.param(["env=push", "device=cuda"], "torch sees no CUDA GPU", id="cuda-without-gpu",
@@ -200,3 +204,15 @@ def test_a_run_directory_is_trained_into_by_one_process_at_a_time(tmp_path):
         claim_run_directory(tmp_path / "run", new_run=False)
     held.close()  # the run ended: its directory can be resumed
     claim_run_directory(tmp_path / "run", new_run=False).close()
+
+
+def test_the_pre_play_curriculum_is_logged_and_resumed(tmp_path):
+    run = tmp_path / "stack"
+    # Every episode pre-played, success 0 and windows of one episode: the floor moves back 10 steps every cycle.
+    common = ["+exp=stack_curriculum", "scale=tiny", "demo.n_episodes=4", "demo.num_worlds=8", "preplay.share=1",
+              "preplay.curriculum.success=0", "preplay.curriculum.window=1"]
+    train(tmp_path, *common, "epochs=1", f"hydra.run.dir={run}")
+    train(tmp_path, f"resume={run}", "epochs=2")
+    rows = metrics(run)
+    assert [int(r["preplay_floor"]) for r in rows] == [60, 40]  # 80 - 2 cycles x 10, then on from there
+    assert all(0.0 <= float(r["preplay_success"]) <= 1.0 for r in rows)

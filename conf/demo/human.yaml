@@ -9,3 +9,7 @@ noise:                 # drawn per episode; process: authors (the paper code's) 
   sigma: [0.0, 0.3]
   theta: [0.1, 0.5]
   process: authors
+tracking:
+  # eq. 4's gain on (target - ee position); 20 keeps a third more stack attempts
+  # (docs/BENCHMARKS.md, tracking choices), not the paper presets' buffers.
+  position_gain: 10.0

@@ -7,3 +7,8 @@ noise:
   sigma: [0.0, 0.3]
   theta: [0.1, 0.5]
   process: authors
+tracking:
+  position_gain: 10.0  # of the follower that drives the pre-played steps (conf/demo/human.yaml says why 20)
+# Reverse curriculum (not the paper's; learner/preplay.py ReverseCurriculum): null keeps
+# n ~ U{0..T-1} throughout; otherwise {start, step, success, window}, shares of the episode.
+curriculum: null

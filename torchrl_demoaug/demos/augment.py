@@ -61,6 +61,13 @@ AUTHORS_GAINS = 10.0 * np.array([1.0, 1.0, 1.0, 0.07])
 TRACKING_GAINS = 10.0 * np.array([1.0, 1.0, 1.0, 1.0])
 
 
+def tracking_gains(position_gain: float = TRACKING_GAINS[0]) -> np.ndarray:
+    """This project's gains with another position gain (the gripper's unchanged)."""
+    if not position_gain > 0:
+        raise ValueError(f"tracking position gain must be > 0, got {position_gain}")
+    return np.array([position_gain] * 3 + [TRACKING_GAINS[3]])
+
+
 # -- eq. 1-3: the path for a new episode ------------------------------------------
 def axis_maps(demo: Demonstration, object_starts: np.ndarray, goals: np.ndarray, max_scale: float = MAX_SCALE):
     """Per-block, per-axis linear maps ``p_gen = a * p_rec + b``: ``a, b [N, n_obj, 3]``.

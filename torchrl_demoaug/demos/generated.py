@@ -14,7 +14,7 @@ from collections import deque
 import numpy as np
 from tensordict import TensorDict
 
-from torchrl_demoaug.demos.augment import DemoAugmenter
+from torchrl_demoaug.demos.augment import TRACKING_GAINS, DemoAugmenter
 from torchrl_demoaug.demos.convert import episode_to_demonstration
 from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import AUTHORS_NOISE, NoiseRanges
@@ -29,10 +29,16 @@ class GeneratedSuccesses:
     """
 
     def __init__(
-        self, sim: TaskSimulation, noise: NoiseRanges = AUTHORS_NOISE, seed: int | None = None, max_sources: int = 16
+        self,
+        sim: TaskSimulation,
+        noise: NoiseRanges = AUTHORS_NOISE,
+        seed: int | None = None,
+        max_sources: int = 16,
+        gains: np.ndarray = TRACKING_GAINS,
     ):
         self.sim = sim
         self.noise = noise
+        self.gains = gains
         self.rng = np.random.default_rng(seed)
         self.sources: deque[Demonstration] = deque(maxlen=max_sources)
         self.attempts = 0
@@ -76,7 +82,7 @@ class GeneratedSuccesses:
         if not self.sources:
             return None
         demo = self.sources[int(self.rng.integers(len(self.sources)))]
-        augmenter = DemoAugmenter(self.sim, demo, self.noise, seed=int(self.rng.integers(2**63)))
+        augmenter = DemoAugmenter(self.sim, demo, self.noise, seed=int(self.rng.integers(2**63)), gains=self.gains)
         episodes = augmenter.collect(n_success, max_attempts)
         self.attempts += augmenter.attempts
         self.successes += augmenter.successes

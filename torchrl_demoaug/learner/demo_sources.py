@@ -21,7 +21,7 @@ import numpy as np
 from tensordict import TensorDict, TensorDictBase
 
 from torchrl_demoaug.demos import format as demo_format
-from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, load_demo_buffer, stack_episodes
+from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, load_demo_buffer, stack_episodes, tracking_gains
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.nonhuman import agent_demonstration, oracle_demonstration
 from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, load_shipped
@@ -43,20 +43,28 @@ def load_demonstration(name_or_path: str, task: str) -> demo_format.Demonstratio
     return demo
 
 
-def _augment(demo, make_sim: MakeSimulation, n_episodes: int, num_worlds: int, noise: NoiseRanges, seed: int) -> TensorDict:
-    sim = make_sim(num_worlds, seed)
-    augmenter = DemoAugmenter(sim, demo, noise, seed=seed)
-    episodes = augmenter.collect(n_episodes)
+def position_gain_of(cfg) -> float:
+    """The tracking gain of a ``demo`` or ``preplay`` config (configs saved before the option: 10)."""
+    return float(cfg.get("tracking", {}).get("position_gain", 10.0))
+
+
+def _augment(demo, make_sim: MakeSimulation, cfg, seed: int) -> TensorDict:
+    sim = make_sim(cfg.num_worlds, seed)
+    gains = tracking_gains(position_gain_of(cfg))
+    augmenter = DemoAugmenter(sim, demo, NoiseRanges.from_config(cfg.noise), seed=seed, gains=gains)
+    episodes = augmenter.collect(cfg.n_episodes)
     log.info("augmented %d demo episodes: %d of %d attempts succeeded", len(episodes), augmenter.successes, augmenter.attempts)
     sim.close()
     return episodes
 
 
-def _replay_recording(demo, make_sim: MakeSimulation) -> TensorDict:
+def _replay_recording(demo, make_sim: MakeSimulation, gains) -> TensorDict:
     """The recorded path tracked once, noise-free, at the recorded start and goal
     (where eq. 1-3 is the identity): the "no augmentation" buffer of one episode."""
     sim = make_sim(1, 0)
-    follower = DemoFollower(demo, 1, sim.task.max_episode_steps, NoiseRanges(sigma=(0.0, 0.0)), np.random.default_rng(0))
+    follower = DemoFollower(
+        demo, 1, sim.task.max_episode_steps, NoiseRanges(sigma=(0.0, 0.0)), np.random.default_rng(0), gains
+    )
     sim.reset_world(0, demo.object_starts, demo.goals)
     follower.reset(None, demo.object_starts[None], demo.goals[None])
     observations = [sim.observe()]
@@ -94,13 +102,12 @@ def initial_demo_episodes(cfg, env_cfg, make_sim: MakeSimulation, seed: int) -> 
                 f"scripts/augment_demo.py gripper_action_scale={run_scale:g}"
             )
         return episodes
-    noise = NoiseRanges.from_config(cfg.noise)
     if cfg.source == "human":
-        return _augment(load_demonstration(cfg.name, task), make_sim, cfg.n_episodes, cfg.num_worlds, noise, seed)
+        return _augment(load_demonstration(cfg.name, task), make_sim, cfg, seed)
     if cfg.source == "non_human":
         if cfg.policy_run is None:
             demo = oracle_demonstration(task)
         else:
             demo = agent_demonstration(task, cfg.policy_run, env_cfg.gripper_action_scale)
-        return _augment(demo, make_sim, cfg.n_episodes, cfg.num_worlds, noise, seed)
-    return _replay_recording(load_demonstration(cfg.name, task), make_sim)
+        return _augment(demo, make_sim, cfg, seed)
+    return _replay_recording(load_demonstration(cfg.name, task), make_sim, tracking_gains(position_gain_of(cfg)))

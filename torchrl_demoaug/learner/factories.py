@@ -15,9 +15,10 @@ from torchrl_demoaug.demos.generated import GeneratedSuccesses
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.envs import PandaEnv, TaskSimulation
 from torchrl_demoaug.learner.agent import Agent
-from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration
+from torchrl_demoaug.demos.augment import tracking_gains
+from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration, position_gain_of
 from torchrl_demoaug.learner.loss import DDPGHERLoss
-from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv
+from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv, ReverseCurriculum
 from torchrl_demoaug.learner.replay import make_replay_buffer
 from torchrl_demoaug.sim.randomization import Randomization
 from torchrl_demoaug.tasks import TASKS, Task, make_task
@@ -67,6 +68,18 @@ def validate(cfg: DictConfig) -> None:
         load_demonstration(cfg.demo.name, cfg.env.task)  # raises if the demo is of another task
     if cfg.preplay.enabled:
         load_demonstration(cfg.preplay.demo, cfg.env.task)
+    for group in ("demo", "preplay"):
+        tracking_gains(position_gain_of(cfg[group]))  # a gain <= 0 fails here, naming itself
+    curriculum = cfg.preplay.get("curriculum")
+    if curriculum is not None:
+        if not cfg.preplay.enabled:
+            raise ValueError("preplay.curriculum is set but pre-play is off: add preplay=demo or drop the curriculum")
+        if cfg.collector.backend != "direct":
+            # The curriculum moves the pre-play of the env in this process; workers' envs are out of its reach.
+            raise ValueError(f"preplay.curriculum needs collector=direct, not collector.backend={cfg.collector.backend}")
+        missing = {"start", "step", "success", "window"} - set(curriculum)
+        if missing:
+            raise ValueError(f"preplay.curriculum lacks {', '.join(sorted(missing))} (conf/preplay/demo.yaml)")
     if cfg.buffer.normalizer_goals not in NORMALIZER_GOALS:
         raise ValueError(f"buffer.normalizer_goals={cfg.buffer.normalizer_goals!r}: use {' or '.join(NORMALIZER_GOALS)}")
     if cfg.collector.backend not in ("direct", "process", "ray"):
@@ -127,8 +140,17 @@ def make_train_env(cfg: DictConfig, num_worlds: int | None = None, worker: int =
         share=cfg.preplay.share,
         noise=NoiseRanges.from_config(cfg.preplay.noise),
         seed=seed,
+        gains=tracking_gains(position_gain_of(cfg.preplay)),
     )
     return PrePlayEnv(env, preplay)
+
+
+def make_preplay_curriculum(cfg: DictConfig, env: EnvBase) -> ReverseCurriculum | None:
+    """The reverse curriculum over the training env's pre-play (``preplay.curriculum``), or None."""
+    curriculum = cfg.preplay.get("curriculum")
+    if not cfg.preplay.enabled or curriculum is None:
+        return None
+    return ReverseCurriculum(env.transform, curriculum.start, curriculum.step, curriculum.success, curriculum.window)
 
 
 def worker_seed(run_seed: int, worker: int) -> int:
@@ -199,7 +221,8 @@ def make_generated_successes(cfg: DictConfig) -> GeneratedSuccesses | None:
     if cfg.demo.source != "generated_successes":
         return None
     sim = make_simulation(cfg, cfg.demo.num_worlds, cfg.seed)
-    return GeneratedSuccesses(sim, NoiseRanges.from_config(cfg.demo.noise), seed=cfg.seed)
+    gains = tracking_gains(position_gain_of(cfg.demo))
+    return GeneratedSuccesses(sim, NoiseRanges.from_config(cfg.demo.noise), seed=cfg.seed, gains=gains)
 
 
 def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:

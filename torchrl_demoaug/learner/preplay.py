@@ -1,7 +1,8 @@
 """Pre-play (the paper's "demonstration based pre-play") as a TorchRL transform.
 
 At every reset, each world of the batch starts a pre-play episode with
-probability ``share``: it draws ``n ~ U{0, ..., T-1}`` and, for its first
+probability ``share``: it draws ``n ~ U{min_steps, ..., T-1}`` (``min_steps`` 0,
+the paper's, unless a ``ReverseCurriculum`` moves it) and, for its first
 ``n`` steps, the env executes the action of a demonstration-like trajectory
 generated for THIS episode's own block starts and goals (rescaled demo + OU
 noise + P tracking); then the policy acts. The executed action replaces the
@@ -21,7 +22,7 @@ from tensordict import TensorDictBase
 from torchrl.data import Categorical, Composite
 from torchrl.envs import EnvBase, Transform, TransformedEnv
 
-from torchrl_demoaug.demos.augment import DemoFollower
+from torchrl_demoaug.demos.augment import TRACKING_GAINS, DemoFollower
 from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import NoiseRanges
 
@@ -37,6 +38,7 @@ class PrePlay(Transform):
         share: float = 0.5,
         noise: NoiseRanges | None = None,
         seed: int | None = None,
+        gains: np.ndarray = TRACKING_GAINS,
     ):
         super().__init__(in_keys=[], out_keys=["preplay"])
         if not 0.0 <= share <= 1.0:
@@ -44,8 +46,9 @@ class PrePlay(Transform):
         self.share = share
         self.episode_steps = episode_steps
         self.rng = self._stream(seed)
-        self.follower = DemoFollower(demo, num_worlds, episode_steps, noise or NoiseRanges(), self.rng)
+        self.follower = DemoFollower(demo, num_worlds, episode_steps, noise or NoiseRanges(), self.rng, gains)
         self.n_objects = demo.object_starts.shape[0]
+        self.min_steps = 0  # the shortest pre-play drawn (a ReverseCurriculum's floor)
         self.preplay_steps = np.zeros(num_worlds, dtype=np.int64)  # n of each world's episode (0: none)
         self.elapsed = np.zeros(num_worlds, dtype=np.int64)
         self._driven = np.zeros(num_worlds, dtype=bool)
@@ -70,7 +73,8 @@ class PrePlay(Transform):
         goals = tensordict_reset.get("desired_goal").cpu().numpy().reshape(n, self.n_objects, 3)
         self.follower.reset(mask, starts.astype(np.float64), goals.astype(np.float64))
         active = self.rng.random(len(worlds)) < self.share
-        self.preplay_steps[worlds] = np.where(active, self.rng.integers(0, self.episode_steps, len(worlds)), 0)
+        drawn = self.rng.integers(self.min_steps, self.episode_steps, len(worlds))
+        self.preplay_steps[worlds] = np.where(active, drawn, 0)
         self.elapsed[worlds] = 0
         tensordict_reset.set("preplay", torch.zeros(n, 1, dtype=torch.bool, device=tensordict_reset.device))
         return tensordict_reset
@@ -98,6 +102,58 @@ class PrePlay(Transform):
             2, shape=(*observation_spec.shape, 1), dtype=torch.bool, device=observation_spec.device
         )
         return observation_spec
+
+
+class ReverseCurriculum:
+    """Pre-play as a reverse curriculum (Salimans and Chen 2018, learning from a single
+    demonstration; not the paper's method): pre-played episodes first hand over late, near
+    the generated trajectory's end, so the agent first learns to finish the task; the
+    hand-over moves back as it succeeds from there, until ``n ~ U{0, ..., T-1}`` again.
+
+    ``start``: the first floor of ``n``, as a share of the episode. The pre-played
+    episodes are counted in windows of at least ``window``; where a window's success
+    share reaches ``success``, the floor moves back by ``step`` (a share of the episode).
+    """
+
+    def __init__(self, preplay: PrePlay, start: float, step: float, success: float, window: int):
+        if not (0.0 <= start < 1.0 and 0.0 < step <= 1.0 and 0.0 <= success <= 1.0 and window >= 1):
+            raise ValueError(
+                f"pre-play curriculum start={start}, step={step}, success={success}, window={window}: "
+                "need 0 <= start < 1, 0 < step <= 1, 0 <= success <= 1 and window >= 1"
+            )
+        self.preplay = preplay
+        self.step = max(1, round(step * preplay.episode_steps))
+        self.success, self.window = success, window
+        self.set_floor(min(round(start * preplay.episode_steps), preplay.episode_steps - 1))
+
+    @property
+    def floor(self) -> int:
+        return self.preplay.min_steps
+
+    def set_floor(self, steps: int) -> None:
+        self.preplay.min_steps = steps
+        self.seen, self.solved = 0, 0
+
+    def observe(self, preplay_steps: torch.Tensor, solved: torch.Tensor) -> None:
+        """Episodes just collected: their pre-played steps ``n`` and whether each ended in success."""
+        if self.floor == 0:
+            return  # done: the paper's draw from here on
+        played = preplay_steps >= self.floor  # the pre-played ones (the others drew no pre-play)
+        self.seen += int(played.sum())
+        self.solved += int((played & solved).sum())
+        if self.seen < self.window:
+            return
+        if self.solved >= self.success * self.seen:
+            self.set_floor(max(0, self.floor - self.step))
+        else:
+            self.seen, self.solved = 0, 0  # a fresh window: early failures at this floor do not hold it back
+
+    def state_dict(self) -> dict:
+        return {"floor": self.floor, "seen": self.seen, "solved": self.solved}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.set_floor(state["floor"])
+        self.seen, self.solved = state["seen"], state["solved"]
 
 
 class PrePlayEnv(TransformedEnv):
