@@ -11,11 +11,11 @@ from torchrl.collectors import Collector
 from torchrl.envs import EnvBase
 from torchrl.objectives import SACLoss, SoftUpdate, TD3Loss, ValueEstimators
 
+from torchrl_demoaug.demos.augment import tracking_gains
 from torchrl_demoaug.demos.generated import GeneratedSuccesses
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.envs import PandaEnv, TaskSimulation
 from torchrl_demoaug.learner.agent import Agent
-from torchrl_demoaug.demos.augment import tracking_gains
 from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration, position_gain_of
 from torchrl_demoaug.learner.loss import DDPGHERLoss
 from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv, ReverseCurriculum
