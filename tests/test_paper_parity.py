@@ -177,3 +177,15 @@ def test_the_configured_tracking_gain_drives_every_follower_of_a_run(monkeypatch
     generated.sim.close()
     # A preset without the option (and a config saved before it) tracks as before.
     assert make_train_env(_config("+exp=stack_preplay"), num_worlds=2).transform.follower.gains.tolist() == [10.0] * 4
+
+
+def test_a_demo_buffer_tracked_with_another_gain_is_refused(tmp_path):
+    sim = TaskSimulation(make_task("pick_and_place"), num_worlds=8, seed=0, gripper_action_scale=0.3)
+    augmenter = DemoAugmenter(sim, load_shipped("pick_and_place"), seed=0)  # the default gain, 10
+    save_demo_buffer(augmenter.collect(2), tmp_path / "buffer", augmenter.metadata())
+    sim.close()
+    cfg = _config("+exp=pick_and_place_human", f"demo.buffer={tmp_path / 'buffer'}", "demo.tracking.position_gain=20")
+    with pytest.raises(ValueError, match="tracked with position gain 10, this run's demo.tracking.position_gain is 20"):
+        initial_demo_episodes(cfg.demo, cfg.env, lambda n, s: make_simulation(cfg, n, s), 0)
+    cfg = _config("+exp=pick_and_place_human", f"demo.buffer={tmp_path / 'buffer'}")
+    assert initial_demo_episodes(cfg.demo, cfg.env, lambda n, s: make_simulation(cfg, n, s), 0).shape[0] == 2

@@ -59,9 +59,10 @@ GRIPPER_DELAY_STEPS = 2
 # Gains on (target - [ee_x, ee_y, ee_z, width]): the authors' and this project's.
 AUTHORS_GAINS = 10.0 * np.array([1.0, 1.0, 1.0, 0.07])
 TRACKING_GAINS = 10.0 * np.array([1.0, 1.0, 1.0, 1.0])
+DEFAULT_POSITION_GAIN = float(TRACKING_GAINS[0])
 
 
-def tracking_gains(position_gain: float = TRACKING_GAINS[0]) -> np.ndarray:
+def tracking_gains(position_gain: float = DEFAULT_POSITION_GAIN) -> np.ndarray:
     """This project's gains with another position gain (the gripper's unchanged)."""
     if not position_gain > 0:
         raise ValueError(f"tracking position gain must be > 0, got {position_gain}")

@@ -21,7 +21,14 @@ import numpy as np
 from tensordict import TensorDict, TensorDictBase
 
 from torchrl_demoaug.demos import format as demo_format
-from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, load_demo_buffer, stack_episodes, tracking_gains
+from torchrl_demoaug.demos.augment import (
+    DEFAULT_POSITION_GAIN,
+    DemoAugmenter,
+    DemoFollower,
+    load_demo_buffer,
+    stack_episodes,
+    tracking_gains,
+)
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.nonhuman import agent_demonstration, oracle_demonstration
 from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, load_shipped
@@ -44,8 +51,8 @@ def load_demonstration(name_or_path: str, task: str) -> demo_format.Demonstratio
 
 
 def position_gain_of(cfg) -> float:
-    """The tracking gain of a ``demo`` or ``preplay`` config (configs saved before the option: 10)."""
-    return float(cfg.get("tracking", {}).get("position_gain", 10.0))
+    """The tracking gain of a ``demo`` or ``preplay`` config (configs saved before the option: the default)."""
+    return float(cfg.get("tracking", {}).get("position_gain", DEFAULT_POSITION_GAIN))
 
 
 def _augment(demo, make_sim: MakeSimulation, cfg, seed: int) -> TensorDict:
@@ -100,6 +107,13 @@ def initial_demo_episodes(cfg, env_cfg, make_sim: MakeSimulation, seed: int) -> 
                 f"demo buffer {cfg.buffer} was made with gripper_action_scale {buffer_scale}, this run's env uses "
                 f"{run_scale:g}: its actions would mean something else here; make it again with "
                 f"scripts/augment_demo.py gripper_action_scale={run_scale:g}"
+            )
+        buffer_gain, run_gain = meta.get("tracking_gains", [DEFAULT_POSITION_GAIN])[0], position_gain_of(cfg)
+        if buffer_gain != run_gain:
+            raise ValueError(
+                f"demo buffer {cfg.buffer} was tracked with position gain {buffer_gain:g}, this run's "
+                f"demo.tracking.position_gain is {run_gain:g}: make it with scripts/augment_demo.py "
+                f"tracking.position_gain={run_gain:g}, or set demo.tracking.position_gain={buffer_gain:g}"
             )
         return episodes
     if cfg.source == "human":
