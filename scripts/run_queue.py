@@ -37,8 +37,8 @@ from hydra import compose, initialize_config_dir
 
 from torchrl_demoaug.demos.augment import DEFAULT_POSITION_GAIN
 from torchrl_demoaug.demos.buffer import METADATA_FILE
-from torchrl_demoaug.learner.demo_sources import position_gain_of
 from torchrl_demoaug.learner.checkpoint import find_checkpoint
+from torchrl_demoaug.learner.demo_sources import position_gain_of
 
 ROOT = Path(__file__).resolve().parents[1]
 
