@@ -24,6 +24,7 @@ for, e.g. a ``git worktree`` outside the work tree.
 from __future__ import annotations
 
 import argparse
+import fcntl
 import json
 import os
 import signal
@@ -117,6 +118,18 @@ def demo_buffer_command(cfg, root: Path) -> tuple[Path, list[str]] | None:
     return out / "buffer", command
 
 
+def make_shared_buffer(buffer: Path, command: list[str], arm: str) -> None:
+    """Make the shared demo buffer unless it is there; one maker at a time (a second queue
+    started meanwhile waits for it and then reads its buffer instead of writing over it)."""
+    buffer.parent.parent.mkdir(parents=True, exist_ok=True)
+    with (buffer.parent.parent / f"{buffer.parent.name}.making").open("a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes, however this process ends
+        if (buffer / METADATA_FILE).is_file():  # written last: a whole buffer
+            return
+        print(f"making the demo buffer {buffer.parent} for {arm}", flush=True)
+        subprocess.run(command, cwd=ROOT, env=environment(), check=True, stdout=subprocess.DEVNULL)
+
+
 def environment() -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [env.get("PYTHONPATH")])])
@@ -177,9 +190,8 @@ def main() -> None:
         arm, seeds = parse_arm(spec)
         cfg = arm_config(arm, overrides)  # a bad override fails here, before anything runs
         buffer = demo_buffer_command(cfg, root)
-        if buffer is not None and not (buffer[0] / METADATA_FILE).is_file():  # written last: a whole buffer
-            print(f"making the demo buffer {buffer[0].parent} for {arm}", flush=True)
-            subprocess.run(buffer[1], cwd=ROOT, env=environment(), check=True, stdout=subprocess.DEVNULL)
+        if buffer is not None:
+            make_shared_buffer(*buffer, arm)
         runs += [Run(arm, seed, root / cfg.env.task / arm / f"seed{seed}", buffer[0] if buffer else None) for seed in seeds]
 
     waiting = []

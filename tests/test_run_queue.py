@@ -113,3 +113,24 @@ def test_a_killed_queue_stops_its_runs_and_a_second_trainer_cannot_join_one(tmp_
     assert "stopped push_baseline seed 0: resumable" in out
     with pytest.raises(ProcessLookupError):
         os.kill(trainer, 0)
+
+
+def test_a_shared_buffer_is_made_by_one_queue_while_another_waits_for_it(tmp_path):
+    import fcntl
+    import threading
+
+    buffer, marker = tmp_path / "demo_buffers" / "push_x" / "buffer", tmp_path / "made"
+    make = [sys.executable, "-c", f"open({str(marker)!r}, 'a').write('x')"]
+    (tmp_path / "demo_buffers").mkdir()
+    with (tmp_path / "demo_buffers" / "push_x.making").open("a") as first_maker:
+        fcntl.flock(first_maker, fcntl.LOCK_EX)
+        second = threading.Thread(target=run_queue.make_shared_buffer, args=(buffer, make, "push_drag"))
+        second.start()
+        second.join(timeout=2)
+        assert second.is_alive() and not marker.exists()  # waits for the first maker
+        buffer.mkdir(parents=True)
+        (buffer / run_queue.METADATA_FILE).write_text("{}")  # the first maker's buffer is whole
+    second.join(timeout=10)
+    assert not second.is_alive() and not marker.exists()  # and reads it instead of making another
+    run_queue.make_shared_buffer(tmp_path / "demo_buffers" / "push_y" / "buffer", make, "push_drag")
+    assert marker.read_text() == "x"  # no buffer there, no other maker: it is made
