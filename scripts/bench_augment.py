@@ -5,6 +5,7 @@
     python scripts/bench_augment.py --tracking          # also the tracking choices against the authors'
     python scripts/bench_augment.py --attempts 64 --repeats 1   # quick look
     python scripts/bench_augment.py --demos stack --skip-speed  # one demo's shares
+    python scripts/bench_augment.py --handover --demos stack --skip-shares --skip-speed  # pre-play hand-overs
 
 Prints markdown tables for docs/BENCHMARKS.md. Success share = successful
 attempts / attempts, every attempt drawn from the task's own start and goal
@@ -25,7 +26,14 @@ import time
 
 import numpy as np
 
-from torchrl_demoaug.demos.augment import AUTHORS_GAINS, GRIPPER_DELAY_STEPS, TRACKING_GAINS, DemoAugmenter
+from torchrl_demoaug.demos.augment import (
+    AUTHORS_GAINS,
+    GRIPPER_DELAY_STEPS,
+    TRACKING_GAINS,
+    DemoAugmenter,
+    DemoFollower,
+    tracking_gains,
+)
 from torchrl_demoaug.demos.noise import DEFAULT_OU_DT, NoiseRanges
 from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, import_oculus, load_shipped
 from torchrl_demoaug.envs.core import TaskSimulation
@@ -131,6 +139,36 @@ def tracking_variants(demos: list[str], attempts: int, num_worlds: int, seed: in
     print()
 
 
+def handovers(demos: list[str], attempts: int, seed: int, steps: list[int], position_gains: list[float]) -> None:
+    """Pre-play's hand-over: the follower drives the first n steps of an episode, then the arm holds
+    still (zero actions) to the end; success at the end, in the training env (the paper presets'
+    gripper action scale and redrawn starts). What a reverse curriculum's first floor gives for free."""
+    print("| demo | position gain | " + " | ".join(f"hand-over at step {n}" for n in steps) + " |")
+    print("|---|---|" + "---|" * len(steps))
+    for name in demos:
+        demo = load_shipped(name)
+        for gain in position_gains:
+            shares = []
+            for n in steps:
+                sim = TaskSimulation(make_task(demo.task, redraw_solved_starts=True), attempts, seed,
+                                     gripper_action_scale=0.3)
+                observation = sim.reset()
+                follower = DemoFollower(demo, attempts, sim.task.max_episode_steps, NoiseRanges(),
+                                        np.random.default_rng(seed), tracking_gains(gain))
+                n_objects = demo.object_starts.shape[0]
+                follower.reset(None, observation.achieved_goal.reshape(attempts, n_objects, 3).astype(np.float64),
+                               observation.desired_goal.reshape(attempts, n_objects, 3).astype(np.float64))
+                for t in range(sim.task.max_episode_steps):
+                    scripted = follower.act(observation.observation, sim.elapsed_steps)
+                    result = sim.step((scripted if t < n else np.zeros_like(scripted)).astype(np.float32))
+                    observation = result.obs
+                solved = sim.task.is_success(observation.achieved_goal, observation.desired_goal)
+                shares.append(f"{np.mean(solved):.3f}")
+                sim.close()
+            print(f"| {name} | {gain:g} | " + " | ".join(shares) + " |", flush=True)
+    print()
+
+
 def env_steps_per_second(task: str, num_worlds: int, steps: int = 200) -> float:
     sim = TaskSimulation(make_task(task), num_worlds=num_worlds, seed=0)
     sim.reset()
@@ -185,12 +223,18 @@ def main() -> None:
     parser.add_argument("--skip-shares", action="store_true")
     parser.add_argument("--skip-speed", action="store_true")
     parser.add_argument("--tracking", action="store_true", help="also compare the tracking choices with the authors'")
+    parser.add_argument("--handover", action="store_true",
+                        help="also success when pre-play hands over at --handover-steps to an arm that holds still")
+    parser.add_argument("--handover-steps", type=int, nargs="+", default=[40, 60, 70, 80, 90, 100])
+    parser.add_argument("--handover-gains", type=float, nargs="+", default=[10.0, 20.0])
     args = parser.parse_args()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs\n")
     if not args.skip_shares:
         success_shares(args.demos, args.attempts, args.num_worlds, args.seed)
     if args.tracking:
         tracking_variants(args.demos, args.attempts, args.num_worlds, args.seed)
+    if args.handover:
+        handovers(args.demos, args.attempts, args.seed, args.handover_steps, args.handover_gains)
     if not args.skip_speed:
         speed(args.speed_worlds, args.speed_episodes, args.repeats, args.seed)
 
