@@ -4,7 +4,7 @@
 
 Loads the run's last checkpoint (networks and normaliser) and its config,
 runs the deterministic policy in fresh episodes (a seed apart from training's)
-and prints the share that end in success.
+and prints the share that end in success (for stack also each block's share at its goal).
 
 Robustness: ``--perturb`` evaluates it over a grid of perturbed physics and
 sensing (learner/robustness.py): rows nominal, each randomised factor alone and
@@ -23,7 +23,7 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from torchrl_demoaug.learner.checkpoint import load_run_policy
-from torchrl_demoaug.learner.evaluation import evaluate, record_video
+from torchrl_demoaug.learner.evaluation import evaluate_blocks, record_video
 from torchrl_demoaug.learner.factories import make_panda_env
 
 
@@ -47,8 +47,11 @@ def main() -> None:
     cfg = OmegaConf.create(cfg)
     # The env as the run trained in it (its gripper action scale and start draws).
     env = make_panda_env(cfg, args.episodes, args.seed)
-    success = evaluate(env, policy)
+    success, blocks = evaluate_blocks(env, policy)
     print(f"{cfg.env.task}: success {success:.3f} over {args.episodes} episodes (checkpoint of epoch {epoch})")
+    if len(blocks) > 1:  # which part of a multi-block task fails
+        names = ", ".join(f"{spec.name} {share:.3f}" for spec, share in zip(env.task.targets, blocks, strict=True))
+        print(f"each block within {env.task.distance_threshold * 100:g} cm of its goal at the end: {names}")
     if args.video:
         print("video:", record_video(make_panda_env(cfg, 1, args.seed), policy, args.video))
     env.close()

@@ -10,13 +10,32 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 
 @torch.no_grad()
+def _rollout(env, policy):
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        return env.rollout(env.task.max_episode_steps, policy, break_when_any_done=False, auto_cast_to_device=True)
+
+
+def _share(flags: torch.Tensor) -> float:
+    # Counted, not averaged in float32: 36 of 40 must read 0.9, not 0.89999998 (which misses a 0.9 rule).
+    return int(flags.sum()) / flags.numel()
+
+
 def evaluate(env, policy) -> float:
     """One fixed-length episode in every world of ``env``; share that end in success."""
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
-        rollout = env.rollout(env.task.max_episode_steps, policy, break_when_any_done=False, auto_cast_to_device=True)
-    solved = rollout["next", "is_success"][:, -1]
-    # Counted, not averaged in float32: 36 of 40 must read 0.9, not 0.89999998 (which misses a 0.9 rule).
-    return int(solved.sum()) / solved.numel()
+    return _share(_rollout(env, policy)["next", "is_success"][:, -1])
+
+
+def evaluate_blocks(env, policy) -> tuple[float, list[float]]:
+    """As ``evaluate``, and for each block (stack: bottom, top) the share of episodes
+    that end with it within the task's distance of its own goal."""
+    rollout = _rollout(env, policy)
+    return _share(rollout["next", "is_success"][:, -1]), final_block_shares(env.task, rollout["next"][:, -1])
+
+
+def final_block_shares(task, last_step) -> list[float]:
+    """Per block, the share of ``last_step``'s worlds where it is within ``task.distance_threshold`` of its goal."""
+    close = task.object_distances(last_step["achieved_goal"], last_step["desired_goal"]) < task.distance_threshold
+    return [_share(close[:, k]) for k in range(close.shape[-1])]
 
 
 @torch.no_grad()
