@@ -161,8 +161,6 @@ def main(cfg: DictConfig) -> float:
             if cfg.preplay.enabled:
                 preplayed_steps = episodes["next", "preplay"].reshape(solved.numel(), -1).sum(-1)
                 preplay_outcomes.append(solved[preplayed_steps > 0])
-                if curriculum is not None:
-                    curriculum.observe(preplayed_steps, solved)
             env_steps += collected.numel()
             t1 = time.perf_counter()
             # learn: a share of every batch from the demo storage, hindsight goals on agent rows
@@ -194,9 +192,10 @@ def main(cfg: DictConfig) -> float:
             "env_steps_per_s": round(cycles * cfg.scale.num_worlds * env.task.max_episode_steps / collect_time, 1),
             "updates_per_s": round(cycles * cfg.scale.updates_per_cycle / update_time, 2),
         }
-        if cfg.preplay.enabled:  # how the pre-played episodes end, and where the curriculum hands over
+        if cfg.preplay.enabled:  # how the pre-played training episodes end (exploration included)
             row["preplay_success"] = torch.cat(preplay_outcomes).float().mean().item()
-        if curriculum is not None:
+        if curriculum is not None:  # the next epoch's shortest pre-play, and the policy's success from there
+            row["preplay_floor_success"] = curriculum.advance(agent.policy)
             row["preplay_floor"] = curriculum.floor
         metrics.log(row)
         progress.set_postfix(epoch=epoch, eval=f"{eval_success:.2f}")
@@ -227,6 +226,8 @@ def main(cfg: DictConfig) -> float:
     progress.close()
     collector.shutdown()
     eval_env.close()
+    if curriculum is not None:
+        curriculum.close()
     run_lock.close()
     final = metrics.rows[-1]["eval_success"] if metrics.rows else float("nan")
     log.info("done: %s, final eval success %s", run_dir, final)

@@ -81,56 +81,64 @@ def test_pre_play_draws_no_shorter_than_its_floor():
     assert env.transform.preplay_steps.min() >= 40 and env.transform.preplay_steps.max() <= 49
 
 
-def _curriculum(**kwargs):
+def _curriculum(monkeypatch, success_by_floor: dict, **kwargs):
+    """A curriculum whose judge's evaluation is a table: floor -> the policy's success from there."""
+    from torchrl_demoaug.learner import preplay as preplay_module
+
+    judged = []
+
+    def evaluate(env, policy):
+        judged.append(env.transform.min_steps)
+        return success_by_floor[env.transform.min_steps]
+
+    monkeypatch.setattr(preplay_module, "evaluate", evaluate)
     preplay = PrePlay(load_shipped("stack"), 8, 100, share=0.5, seed=0)
-    args = {"start": 0.8, "step": 0.1, "success": 0.5, "window": 10, **kwargs}
-    return ReverseCurriculum(preplay, **args), preplay
+    judge = TransformedEnv(PandaEnv("stack", num_worlds=2, seed=1), PrePlay(load_shipped("stack"), 2, 100, share=0.5))
+    args = {"start": 0.8, "step": 0.1, "success": 0.5, **kwargs}
+    return ReverseCurriculum(preplay, judge, **args), preplay, judged
 
 
-def _episodes(n_steps, solved):
-    return torch.tensor(n_steps), torch.tensor(solved)
-
-
-def test_the_curriculum_hands_over_earlier_as_pre_played_episodes_succeed():
-    curriculum, preplay = _curriculum()
+def test_the_curriculum_hands_over_earlier_as_the_policy_succeeds_from_the_floor(monkeypatch):
+    table = {80: 0.6, 70: 0.5, 60: 0.3}
+    curriculum, preplay, judged = _curriculum(monkeypatch, table)
     assert curriculum.floor == preplay.min_steps == 80
-    # Not pre-played episodes (n = 0) never count; pre-played ones below the bar hold the floor.
-    curriculum.observe(*_episodes([0] * 10 + [85] * 10, [True] * 10 + [False] * 6 + [True] * 4))
-    assert curriculum.floor == 80
-    # That window was spent: the next one is judged on its own (5 of 10 meet the bar of 0.5).
-    curriculum.observe(*_episodes([90] * 10, [True] * 5 + [False] * 5))
-    assert curriculum.floor == preplay.min_steps == 70
-    for _ in range(7):
-        curriculum.observe(*_episodes([99] * 10, [True] * 10))
-    assert curriculum.floor == 0  # the paper's n ~ U{0..T-1} from here on; nothing moves it again
-    curriculum.observe(*_episodes([0] * 10, [False] * 10))
-    assert curriculum.floor == 0
+    assert curriculum.judge.transform.share == 1.0  # every judged episode is pre-played
+    assert curriculum.advance(policy=None) == 0.3  # passes at 80 and 70 (0.5 is the bar), not at 60
+    assert judged == [80, 70, 60] and curriculum.floor == preplay.min_steps == 60
+    table.update({60: 0.1})
+    assert curriculum.advance(policy=None) == 0.1 and curriculum.floor == 60  # not yet
+    table.update({60: 0.9, 50: 0.7, 40: 0.6, 30: 0.5, 20: 0.5, 10: 0.8})
+    assert curriculum.advance(policy=None) == 0.8
+    assert curriculum.floor == 0 and judged[-1] == 10
+    judged.clear()
+    assert np.isnan(curriculum.advance(policy=None)) and judged == []  # the paper's draw from here on
 
 
-def test_the_curriculum_state_survives_a_resume():
-    curriculum, _ = _curriculum()
-    curriculum.observe(*_episodes([90] * 10, [True] * 10))
-    curriculum.observe(*_episodes([75] * 4, [True] * 4))
-    restored, preplay = _curriculum()
+def test_the_curriculum_floor_survives_a_resume(monkeypatch):
+    curriculum, _, _ = _curriculum(monkeypatch, {80: 1.0, 70: 0.0})
+    curriculum.advance(policy=None)
+    restored, preplay, _ = _curriculum(monkeypatch, {})
     restored.load_state_dict(curriculum.state_dict())
-    assert (restored.floor, restored.seen, restored.solved) == (70, 4, 4) and preplay.min_steps == 70
+    assert restored.floor == preplay.min_steps == 70
 
 
-@pytest.mark.parametrize("bad", [{"start": 1.0}, {"step": 0.0}, {"success": 1.5}, {"window": 0}])
-def test_a_bad_curriculum_is_refused(bad):
+@pytest.mark.parametrize("bad", [{"start": 1.0}, {"step": 0.0}, {"success": 1.5}])
+def test_a_bad_curriculum_is_refused(monkeypatch, bad):
     with pytest.raises(ValueError, match="pre-play curriculum"):
-        _curriculum(**bad)
+        _curriculum(monkeypatch, {}, **bad)
 
 
-def test_the_collector_steps_the_env_whose_floor_the_curriculum_moves():
-    env = _preplay_env("push", "push_pickup", n=8, share=0.5)
-    curriculum = ReverseCurriculum(env.transform, start=0.8, step=0.1, success=0.0, window=1)
-    collector = Collector(env, _policy, frames_per_batch=8 * 50, total_frames=3 * 8 * 50, reset_at_each_iter=True)
-    floors = []
+def test_the_collector_steps_the_env_whose_floor_the_curriculum_moves(monkeypatch):
+    from torchrl_demoaug.learner import preplay as preplay_module
+
+    env = _preplay_env("push", "push_pickup", n=8, share=1.0)
+    judge = _preplay_env("push", "push_pickup", n=2, seed=1)
+    curriculum = ReverseCurriculum(env.transform, judge, start=0.8, step=0.1, success=0.5)
+    monkeypatch.setattr(preplay_module, "evaluate", lambda env, policy: {40: 1.0, 35: 1.0, 30: 0.0}[env.transform.min_steps])
+    collector = Collector(env, _policy, frames_per_batch=8 * 50, total_frames=2 * 8 * 50, reset_at_each_iter=True)
+    shortest = []
     for batch in collector:
-        steps = batch["next", "preplay"].reshape(8, 50).sum(-1)
-        assert ((steps == 0) | (steps >= curriculum.floor)).all() and (steps > 0).any()
-        floors.append(curriculum.floor)
-        curriculum.observe(steps, batch["next", "is_success"][:, -1].reshape(-1))
+        shortest.append(int(batch["next", "preplay"].reshape(8, 50).sum(-1).min()))
+        curriculum.advance(policy=None)
     collector.shutdown()
-    assert floors == [40, 35, 30]  # 0.8 and 0.1 of push's 50 steps; success 0 lets every window move it
+    assert shortest[0] >= 40 and 30 <= shortest[1] < 40  # 0.8 and 0.1 of push's 50 steps

@@ -89,7 +89,7 @@ def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):
         (["env=push", "buffer.normalizer_goals=raw"], "use relabelled or collected"),
         (["+exp=stack_curriculum", "preplay=none"], "preplay.curriculum is set but pre-play is off"),
         (["+exp=stack_curriculum", "collector=process"], "preplay.curriculum needs collector=direct"),
-        (["+exp=stack_curriculum", "~preplay.curriculum.window"], "preplay.curriculum lacks window"),
+        (["+exp=stack_curriculum", "~preplay.curriculum.step"], "preplay.curriculum lacks step"),
         (["+exp=stack_fast", "demo.tracking.position_gain=0"], "tracking position gain must be > 0, got 0"),
         (["env=push", "env.randomization=heavy"], "known presets: none, light, paper_hardware"),
         (["env=push", "env.randomization={obs_dropout: [0.2, 0.1]}"], "Randomization.obs_dropout=(0.2, 0.1): min 0.2 > max 0.1"),
@@ -208,11 +208,15 @@ def test_a_run_directory_is_trained_into_by_one_process_at_a_time(tmp_path):
 
 def test_the_pre_play_curriculum_is_logged_and_resumed(tmp_path):
     run = tmp_path / "stack"
-    # Every episode pre-played, success 0 and windows of one episode: the floor moves back 10 steps every cycle.
-    common = ["+exp=stack_curriculum", "scale=tiny", "demo.n_episodes=4", "demo.num_worlds=8", "preplay.share=1",
-              "preplay.curriculum.success=0", "preplay.curriculum.window=1"]
+    # A bar of 0: the policy passes at every floor, which moves back to 0 after the first epoch.
+    common = ["+exp=stack_curriculum", "scale=tiny", "demo.n_episodes=4", "demo.num_worlds=8",
+              "preplay.curriculum.success=0"]
     train(tmp_path, *common, "epochs=1", f"hydra.run.dir={run}")
+    state = torch.load(run / "checkpoint" / "state.pt", weights_only=False)
+    assert state["preplay_curriculum"] == {"floor": 0}
     train(tmp_path, f"resume={run}", "epochs=2")
     rows = metrics(run)
-    assert [int(r["preplay_floor"]) for r in rows] == [60, 40]  # 80 - 2 cycles x 10, then on from there
+    assert [int(r["preplay_floor"]) for r in rows] == [0, 0]
+    assert 0.0 <= float(rows[0]["preplay_floor_success"]) <= 1.0  # judged at 10, the last floor above 0
+    assert rows[1]["preplay_floor_success"] == "nan"  # nothing left to judge
     assert all(0.0 <= float(r["preplay_success"]) <= 1.0 for r in rows)

@@ -7,15 +7,15 @@ defaults:
   - _self_
 demo:
   tracking:
-    position_gain: 20.0  # the demo buffer keeps 0.66 of the attempts instead of 0.50
+    position_gain: 20.0  # the demo buffer keeps 0.62-0.66 of the attempts instead of 0.50
 preplay:
   tracking:
     position_gain: 20.0  # the pre-played steps follow as the buffer's episodes do
   curriculum:
-    # Handing over at step 80 of 100, the top block is carried or being set down: holding
-    # still from there ends in success 0.09 (step 80) to 0.44 (step 90), default gain.
+    # Handed over at step 80 of 100 the top block is carried or being set down; at 100 the
+    # follower alone has placed both blocks in about 0.6-0.7 of the episodes (gain 20,
+    # scripts/bench_augment.py --handover, docs/BENCHMARKS.md).
     start: 0.8
-    step: 0.1        # 8 moves to the paper's n ~ U{0..T-1}
-    success: 0.3     # about half of what the follower alone reaches (0.66 at gain 20)
-    window: 256      # pre-played episodes per decision: 8 cycles of 64 worlds at share 0.5
+    step: 0.1        # at most 8 moves to the paper's n ~ U{0..T-1}
+    success: 0.5     # of the deterministic policy from the floor: most of what the follower reaches
 name: stack_curriculum

@@ -77,7 +77,7 @@ def validate(cfg: DictConfig) -> None:
         if cfg.collector.backend != "direct":
             # The curriculum moves the pre-play of the env in this process; workers' envs are out of its reach.
             raise ValueError(f"preplay.curriculum needs collector=direct, not collector.backend={cfg.collector.backend}")
-        missing = {"start", "step", "success", "window"} - set(curriculum)
+        missing = {"start", "step", "success"} - set(curriculum)
         if missing:
             raise ValueError(f"preplay.curriculum lacks {', '.join(sorted(missing))} (conf/preplay/demo.yaml)")
     if cfg.buffer.normalizer_goals not in NORMALIZER_GOALS:
@@ -145,12 +145,17 @@ def make_train_env(cfg: DictConfig, num_worlds: int | None = None, worker: int =
     return PrePlayEnv(env, preplay)
 
 
+CURRICULUM_STREAM = 2**16  # the curriculum's evaluation draws as a collection worker of this index would
+
+
 def make_preplay_curriculum(cfg: DictConfig, env: EnvBase) -> ReverseCurriculum | None:
-    """The reverse curriculum over the training env's pre-play (``preplay.curriculum``), or None."""
+    """The reverse curriculum over the training env's pre-play (``preplay.curriculum``), judged in
+    ``scale.eval_episodes`` pre-played evaluation episodes of its own stream; None when not set."""
     curriculum = cfg.preplay.get("curriculum")
     if not cfg.preplay.enabled or curriculum is None:
         return None
-    return ReverseCurriculum(env.transform, curriculum.start, curriculum.step, curriculum.success, curriculum.window)
+    judge = make_train_env(cfg, cfg.scale.eval_episodes, worker=CURRICULUM_STREAM)
+    return ReverseCurriculum(env.transform, judge, curriculum.start, curriculum.step, curriculum.success)
 
 
 def worker_seed(run_seed: int, worker: int) -> int:

@@ -25,6 +25,7 @@ from torchrl.envs import EnvBase, Transform, TransformedEnv
 from torchrl_demoaug.demos.augment import TRACKING_GAINS, DemoFollower
 from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import NoiseRanges
+from torchrl_demoaug.learner.evaluation import evaluate
 
 PREPLAY_STREAM = 0x9E37  # spawn key that sets pre-play's stream apart from the worlds'
 
@@ -110,50 +111,49 @@ class ReverseCurriculum:
     the generated trajectory's end, so the agent first learns to finish the task; the
     hand-over moves back as it succeeds from there, until ``n ~ U{0, ..., T-1}`` again.
 
-    ``start``: the first floor of ``n``, as a share of the episode. The pre-played
-    episodes are counted in windows of at least ``window``; where a window's success
-    share reaches ``success``, the floor moves back by ``step`` (a share of the episode).
+    ``start``: the first floor of ``n``, as a share of the episode. After each epoch the
+    deterministic policy is evaluated in ``judge`` (an env whose every episode is pre-played
+    from ``n ~ U{floor, ..., T-1}``); while it succeeds in ``success`` of them, the floor moves
+    back by ``step`` (a share of the episode) and it is evaluated again. Judged on evaluation,
+    not on the training episodes: their exploration (30% random actions) keeps their success
+    at a fraction of the policy's (stack: 0.15-0.24 in training where the policy made 0.64).
     """
 
-    def __init__(self, preplay: PrePlay, start: float, step: float, success: float, window: int):
-        if not (0.0 <= start < 1.0 and 0.0 < step <= 1.0 and 0.0 <= success <= 1.0 and window >= 1):
+    def __init__(self, preplay: PrePlay, judge: TransformedEnv, start: float, step: float, success: float):
+        if not (0.0 <= start < 1.0 and 0.0 < step <= 1.0 and 0.0 <= success <= 1.0):
             raise ValueError(
-                f"pre-play curriculum start={start}, step={step}, success={success}, window={window}: "
-                "need 0 <= start < 1, 0 < step <= 1, 0 <= success <= 1 and window >= 1"
+                f"pre-play curriculum start={start}, step={step}, success={success}: "
+                "need 0 <= start < 1, 0 < step <= 1 and 0 <= success <= 1"
             )
-        self.preplay = preplay
+        self.preplay, self.judge = preplay, judge
+        self.judge.transform.share = 1.0
         self.step = max(1, round(step * preplay.episode_steps))
-        self.success, self.window = success, window
-        self.set_floor(min(round(start * preplay.episode_steps), preplay.episode_steps - 1))
+        self.success = success
+        self.preplay.min_steps = min(round(start * preplay.episode_steps), preplay.episode_steps - 1)
 
     @property
     def floor(self) -> int:
         return self.preplay.min_steps
 
-    def set_floor(self, steps: int) -> None:
-        self.preplay.min_steps = steps
-        self.seen, self.solved = 0, 0
-
-    def observe(self, preplay_steps: torch.Tensor, solved: torch.Tensor) -> None:
-        """Episodes just collected: their pre-played steps ``n`` and whether each ended in success."""
-        if self.floor == 0:
-            return  # done: the paper's draw from here on
-        played = preplay_steps >= self.floor  # the pre-played ones (the others drew no pre-play)
-        self.seen += int(played.sum())
-        self.solved += int((played & solved).sum())
-        if self.seen < self.window:
-            return
-        if self.solved >= self.success * self.seen:
-            self.set_floor(max(0, self.floor - self.step))
-        else:
-            self.seen, self.solved = 0, 0  # a fresh window: early failures at this floor do not hold it back
+    def advance(self, policy) -> float:
+        """Move the floor back as far as ``policy`` passes; the success of the last evaluation."""
+        success = float("nan")
+        while self.floor > 0:
+            self.judge.transform.min_steps = self.floor
+            success = evaluate(self.judge, policy)
+            if success < self.success:
+                break
+            self.preplay.min_steps = max(0, self.floor - self.step)
+        return success
 
     def state_dict(self) -> dict:
-        return {"floor": self.floor, "seen": self.seen, "solved": self.solved}
+        return {"floor": self.floor}
 
     def load_state_dict(self, state: dict) -> None:
-        self.set_floor(state["floor"])
-        self.seen, self.solved = state["seen"], state["solved"]
+        self.preplay.min_steps = state["floor"]
+
+    def close(self) -> None:
+        self.judge.close()
 
 
 class PrePlayEnv(TransformedEnv):
