@@ -13,6 +13,10 @@ a JSON mapping of ranges). It prints the table and writes a heat map:
 
     python scripts/evaluate.py runs/push/<run> --perturb light paper_hardware \
         'late={"action_latency": [2, 2]}' --figure robustness.png
+
+Pre-play: ``--handover 10`` pre-plays every episode for n ~ U{0..T-1} steps and
+prints the policy's success by where it took over, in bands of 10 steps (where a
+reverse curriculum, ``preplay.curriculum``, stands).
 """
 
 from __future__ import annotations
@@ -36,11 +40,16 @@ def main() -> None:
     parser.add_argument("--perturb", nargs="+", default=None, metavar="SPEC",
                         help="robustness grid columns: presets (light, paper_hardware) or JSON mappings of ranges, "
                         "optionally named NAME=SPEC")
+    parser.add_argument("--handover", type=int, default=None, metavar="WIDTH",
+                        help="pre-play every episode (n ~ U{0..T-1}) and print success by hand-over step, in bands of WIDTH")
     parser.add_argument("--figure", type=Path, default=None,
                         help="heat map of the --perturb grid (default: <run_dir>/robustness.png)")
     args = parser.parse_args()
     if args.perturb:
         robustness(args)
+        return
+    if args.handover:
+        handover(args)
         return
 
     policy, cfg, epoch = load_run_policy(args.run_dir)
@@ -54,6 +63,24 @@ def main() -> None:
         print(f"each block within {env.task.distance_threshold * 100:g} cm of its goal at the end: {names}")
     if args.video:
         print("video:", record_video(make_panda_env(cfg, 1, args.seed), policy, args.video))
+    env.close()
+
+
+def handover(args) -> None:
+    from torchrl_demoaug.learner.evaluation import success_by_handover
+    from torchrl_demoaug.learner.factories import make_train_env
+
+    policy, cfg, epoch = load_run_policy(args.run_dir)
+    cfg = OmegaConf.create(cfg)
+    if not cfg.preplay.enabled:
+        raise SystemExit(f"{args.run_dir} trained without pre-play: --handover needs a pre-play run")
+    env = make_train_env(cfg, args.episodes)
+    env.set_seed(args.seed)
+    env.transform.share, env.transform.min_steps = 1.0, 0
+    print(f"{cfg.env.task}: success by pre-play hand-over step, {args.episodes} episodes (checkpoint of epoch {epoch})\n")
+    print("| hand-over at steps | episodes | success |\n|---|---|---|")
+    for first, end, count, share in success_by_handover(env, policy, args.handover):
+        print(f"| {first}-{end - 1} | {count} | {share:.2f} |")
     env.close()
 
 

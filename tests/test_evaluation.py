@@ -16,3 +16,26 @@ def test_each_blocks_share_at_its_goal_is_counted_apart():
     last_step = TensorDict({"achieved_goal": blocks, "desired_goal": goals}, batch_size=[4])
     assert final_block_shares(stack, last_step) == [1.0, 0.25]
     assert int(stack.is_success(blocks, goals).sum()) == 1  # world 0 only
+
+
+def test_success_by_handover_partitions_the_episodes_into_bands():
+    from torchrl.envs import TransformedEnv
+
+    from torchrl_demoaug.demos.oculus import load_shipped
+    from torchrl_demoaug.envs import PandaEnv
+    from torchrl_demoaug.learner.evaluation import success_by_handover
+    from torchrl_demoaug.learner.preplay import PrePlay
+
+    env = TransformedEnv(PandaEnv("push", num_worlds=32, seed=0), PrePlay(load_shipped("push_pickup"), 32, 50, share=1.0, seed=0))
+    draws = []
+
+    def still(td):  # holds the arm: whatever pre-play did stands
+        draws.append(env.transform.preplay_steps.copy())
+        return td.set("action", torch.zeros(td["observation"].shape[:-1] + (4,)))
+
+    bands = success_by_handover(env, still, width=20)
+    assert [(first, end) for first, end, _, _ in bands] == [(0, 20), (20, 40), (40, 60)]
+    counts = [sum(((draws[0] >= first) & (draws[0] < end))) for first, end, _, _ in bands]
+    assert [count for _, _, count, _ in bands] == counts and sum(counts) == 32
+    # Handed over after the follower has carried the cube to its goal, more end in success than before it lifts it.
+    assert bands[2][3] > bands[0][3]

@@ -32,6 +32,21 @@ def evaluate_blocks(env, policy) -> tuple[float, list[float]]:
     return _share(rollout["next", "is_success"][:, -1]), final_block_shares(env.task, rollout["next"][:, -1])
 
 
+def success_by_handover(env, policy, width: int) -> list[tuple[int, int, int, float]]:
+    """In an env whose every episode is pre-played (share 1), the deterministic policy's success by
+    where pre-play handed over: ``(first step, last step + 1, episodes, success share)`` per band of
+    ``width`` steps. Where a reverse curriculum stands: the bands the policy finishes from."""
+    rollout = _rollout(env, policy)
+    handover = rollout["next", "preplay"].reshape(rollout.shape[0], -1).sum(-1)
+    solved = rollout["next", "is_success"][:, -1].reshape(-1)
+    bands = []
+    for first in range(0, env.task.max_episode_steps, width):
+        inside = (handover >= first) & (handover < first + width)
+        share = _share(solved[inside]) if inside.any() else float("nan")
+        bands.append((first, first + width, int(inside.sum()), share))
+    return bands
+
+
 def final_block_shares(task, last_step) -> list[float]:
     """Per block, the share of ``last_step``'s worlds where it is within ``task.distance_threshold`` of its goal."""
     close = task.object_distances(last_step["achieved_goal"], last_step["desired_goal"]) < task.distance_threshold
