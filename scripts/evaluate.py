@@ -76,7 +76,7 @@ def handover(args) -> None:
         raise SystemExit(f"{args.run_dir} trained without pre-play: --handover needs a pre-play run")
     env = make_train_env(cfg, args.episodes)
     env.set_seed(args.seed)
-    env.transform.share, env.transform.min_steps = 1.0, 0
+    env.transform.share = 1.0  # every episode pre-played, n ~ U{0..T-1}
     print(f"{cfg.env.task}: success by pre-play hand-over step, {args.episodes} episodes (checkpoint of epoch {epoch})\n")
     print("| hand-over at steps | episodes | success |\n|---|---|---|")
     for first, end, count, share in success_by_handover(env, policy, args.handover):

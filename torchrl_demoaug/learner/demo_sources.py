@@ -55,10 +55,14 @@ def position_gain_of(cfg) -> float:
     return float(cfg.get("tracking", {}).get("position_gain", DEFAULT_POSITION_GAIN))
 
 
+def tracking_gains_of(cfg):
+    """The follower's gains of a ``demo`` or ``preplay`` config (``tracking.position_gain``)."""
+    return tracking_gains(position_gain_of(cfg))
+
+
 def _augment(demo, make_sim: MakeSimulation, cfg, seed: int) -> TensorDict:
     sim = make_sim(cfg.num_worlds, seed)
-    gains = tracking_gains(position_gain_of(cfg))
-    augmenter = DemoAugmenter(sim, demo, NoiseRanges.from_config(cfg.noise), seed=seed, gains=gains)
+    augmenter = DemoAugmenter(sim, demo, NoiseRanges.from_config(cfg.noise), seed=seed, gains=tracking_gains_of(cfg))
     episodes = augmenter.collect(cfg.n_episodes)
     log.info("augmented %d demo episodes: %d of %d attempts succeeded", len(episodes), augmenter.successes, augmenter.attempts)
     sim.close()
@@ -124,4 +128,4 @@ def initial_demo_episodes(cfg, env_cfg, make_sim: MakeSimulation, seed: int) -> 
         else:
             demo = agent_demonstration(task, cfg.policy_run, env_cfg.gripper_action_scale)
         return _augment(demo, make_sim, cfg, seed)
-    return _replay_recording(load_demonstration(cfg.name, task), make_sim, tracking_gains(position_gain_of(cfg)))
+    return _replay_recording(load_demonstration(cfg.name, task), make_sim, tracking_gains_of(cfg))

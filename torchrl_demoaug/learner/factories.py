@@ -11,12 +11,11 @@ from torchrl.collectors import Collector
 from torchrl.envs import EnvBase
 from torchrl.objectives import SACLoss, SoftUpdate, TD3Loss, ValueEstimators
 
-from torchrl_demoaug.demos.augment import tracking_gains
 from torchrl_demoaug.demos.generated import GeneratedSuccesses
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.envs import PandaEnv, TaskSimulation
 from torchrl_demoaug.learner.agent import Agent
-from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration, position_gain_of
+from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration, tracking_gains_of
 from torchrl_demoaug.learner.loss import DDPGHERLoss
 from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv, ReverseCurriculum
 from torchrl_demoaug.learner.replay import make_replay_buffer
@@ -69,7 +68,7 @@ def validate(cfg: DictConfig) -> None:
     if cfg.preplay.enabled:
         load_demonstration(cfg.preplay.demo, cfg.env.task)
     for group in ("demo", "preplay"):
-        tracking_gains(position_gain_of(cfg[group]))  # a gain <= 0 fails here, naming itself
+        tracking_gains_of(cfg[group])  # a gain <= 0 fails here, naming itself
     curriculum = cfg.preplay.get("curriculum")
     if curriculum is not None:
         if not cfg.preplay.enabled:
@@ -140,7 +139,7 @@ def make_train_env(cfg: DictConfig, num_worlds: int | None = None, worker: int =
         share=cfg.preplay.share,
         noise=NoiseRanges.from_config(cfg.preplay.noise),
         seed=seed,
-        gains=tracking_gains(position_gain_of(cfg.preplay)),
+        gains=tracking_gains_of(cfg.preplay),
     )
     return PrePlayEnv(env, preplay)
 
@@ -226,8 +225,7 @@ def make_generated_successes(cfg: DictConfig) -> GeneratedSuccesses | None:
     if cfg.demo.source != "generated_successes":
         return None
     sim = make_simulation(cfg, cfg.demo.num_worlds, cfg.seed)
-    gains = tracking_gains(position_gain_of(cfg.demo))
-    return GeneratedSuccesses(sim, NoiseRanges.from_config(cfg.demo.noise), seed=cfg.seed, gains=gains)
+    return GeneratedSuccesses(sim, NoiseRanges.from_config(cfg.demo.noise), seed=cfg.seed, gains=tracking_gains_of(cfg.demo))
 
 
 def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:
