@@ -116,7 +116,8 @@ class ReverseCurriculum:
     from ``n ~ U{floor, ..., T-1}``); while it succeeds in ``success`` of them, the floor moves
     back by ``step`` (a share of the episode) and it is evaluated again. Judged on evaluation,
     not on the training episodes: their exploration (30% random actions) keeps their success
-    at a fraction of the policy's (stack: 0.15-0.24 in training where the policy made 0.64).
+    at a fraction of the policy's (stack: 0.15-0.24 in training, where the deterministic policy
+    finished about half of the episodes handed over at step 60 or later; docs/RESULTS.md).
     """
 
     def __init__(self, preplay: PrePlay, judge: TransformedEnv, start: float, step: float, success: float):
