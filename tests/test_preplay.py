@@ -81,21 +81,31 @@ def test_pre_play_draws_no_shorter_than_its_floor():
     assert env.transform.preplay_steps.min() >= 40 and env.transform.preplay_steps.max() <= 49
 
 
+def test_pre_play_draws_within_its_floor_and_ceiling():
+    env = _preplay_env("push", "push_pickup", n=200, share=1.0)
+    env.transform.min_steps, env.transform.max_steps = 20, 24
+    env.reset()
+    assert set(env.transform.preplay_steps) == {20, 21, 22, 23, 24}
+
+
 def _curriculum(monkeypatch, success_by_floor: dict, **kwargs):
     """A curriculum whose judge's evaluation is a table: floor -> the policy's success from there."""
     from torchrl_demoaug.learner import preplay as preplay_module
 
-    judged = []
+    judged, ceilings = [], []
 
     def evaluate(env, policy):
         judged.append(env.transform.min_steps)
+        ceilings.append(env.transform.max_steps)
         return success_by_floor[env.transform.min_steps]
 
     monkeypatch.setattr(preplay_module, "evaluate", evaluate)
     preplay = PrePlay(load_shipped("stack"), 8, 100, share=0.5, seed=0)
     judge = TransformedEnv(PandaEnv("stack", num_worlds=2, seed=1), PrePlay(load_shipped("stack"), 2, 100, share=0.5))
     args = {"start": 0.8, "step": 0.1, "success": 0.5, **kwargs}
-    return ReverseCurriculum(preplay, judge, **args), preplay, judged
+    curriculum = ReverseCurriculum(preplay, judge, **args)
+    curriculum.ceilings = ceilings  # the judge's longest pre-play at each evaluation
+    return curriculum, preplay, judged
 
 
 def test_the_curriculum_hands_over_earlier_as_the_policy_succeeds_from_the_floor(monkeypatch):
@@ -114,6 +124,15 @@ def test_the_curriculum_hands_over_earlier_as_the_policy_succeeds_from_the_floor
     assert np.isnan(curriculum.advance(policy=None)) and judged == []  # the paper's draw from here on
 
 
+def test_a_banded_curriculum_is_judged_on_the_hand_overs_just_above_its_floor(monkeypatch):
+    curriculum, _, judged = _curriculum(monkeypatch, {80: 0.6, 70: 0.5, 60: 0.3}, band=0.15)
+    curriculum.advance(policy=None)
+    assert judged == [80, 70, 60] and curriculum.ceilings == [94, 84, 74]  # floor .. floor + 14
+    unbanded, _, _ = _curriculum(monkeypatch, {80: 0.0})
+    unbanded.advance(policy=None)
+    assert unbanded.ceilings == [99]  # the rest of the episode
+
+
 def test_the_curriculum_floor_survives_a_resume(monkeypatch):
     curriculum, _, _ = _curriculum(monkeypatch, {80: 1.0, 70: 0.0})
     curriculum.advance(policy=None)
@@ -122,7 +141,7 @@ def test_the_curriculum_floor_survives_a_resume(monkeypatch):
     assert restored.floor == preplay.min_steps == 70
 
 
-@pytest.mark.parametrize("bad", [{"start": 1.0}, {"step": 0.0}, {"success": 1.5}])
+@pytest.mark.parametrize("bad", [{"start": 1.0}, {"step": 0.0}, {"success": 1.5}, {"band": 0.0}, {"band": 1.2}])
 def test_a_bad_curriculum_is_refused(monkeypatch, bad):
     with pytest.raises(ValueError, match="pre-play curriculum"):
         _curriculum(monkeypatch, {}, **bad)

@@ -11,5 +11,6 @@ tracking:
   position_gain: 10.0  # of the follower that drives the pre-played steps (conf/demo/human.yaml says why 20)
 # Reverse curriculum (not the paper's; learner/preplay.py ReverseCurriculum): null keeps
 # n ~ U{0..T-1} throughout; otherwise {start, step, success}: the first floor of n and its
-# step back (shares of the episode), and the policy's success from the floor that moves it.
+# step back (shares of the episode), and the policy's success from the floor that moves it;
+# with band (a share of the episode), judged on hand-overs in floor..floor+band only.
 curriculum: null

@@ -154,7 +154,8 @@ def make_preplay_curriculum(cfg: DictConfig, env: EnvBase) -> ReverseCurriculum 
     if not cfg.preplay.enabled or curriculum is None:
         return None
     judge = make_train_env(cfg, cfg.scale.eval_episodes, worker=CURRICULUM_STREAM)
-    return ReverseCurriculum(env.transform, judge, curriculum.start, curriculum.step, curriculum.success)
+    return ReverseCurriculum(env.transform, judge, curriculum.start, curriculum.step, curriculum.success,
+                             curriculum.get("band"))
 
 
 def worker_seed(run_seed: int, worker: int) -> int:

@@ -1,8 +1,8 @@
 """Pre-play (the paper's "demonstration based pre-play") as a TorchRL transform.
 
 At every reset, each world of the batch starts a pre-play episode with
-probability ``share``: it draws ``n ~ U{min_steps, ..., T-1}`` (``min_steps`` 0,
-the paper's, unless a ``ReverseCurriculum`` moves it) and, for its first
+probability ``share``: it draws ``n ~ U{min_steps, ..., max_steps}`` (0 and T-1,
+the paper's, unless a ``ReverseCurriculum`` moves them) and, for its first
 ``n`` steps, the env executes the action of a demonstration-like trajectory
 generated for THIS episode's own block starts and goals (rescaled demo + OU
 noise + P tracking); then the policy acts. The executed action replaces the
@@ -49,7 +49,8 @@ class PrePlay(Transform):
         self.rng = self._stream(seed)
         self.follower = DemoFollower(demo, num_worlds, episode_steps, noise or NoiseRanges(), self.rng, gains)
         self.n_objects = demo.object_starts.shape[0]
-        self.min_steps = 0  # the shortest pre-play drawn (a ReverseCurriculum's floor)
+        self.min_steps = 0  # the shortest pre-play drawn (a ReverseCurriculum's floor) ...
+        self.max_steps = episode_steps - 1  # ... and the longest (its judge's band)
         self.preplay_steps = np.zeros(num_worlds, dtype=np.int64)  # n of each world's episode (0: none)
         self.elapsed = np.zeros(num_worlds, dtype=np.int64)
         self._driven = np.zeros(num_worlds, dtype=bool)
@@ -74,7 +75,7 @@ class PrePlay(Transform):
         goals = tensordict_reset.get("desired_goal").cpu().numpy().reshape(n, self.n_objects, 3)
         self.follower.reset(mask, starts.astype(np.float64), goals.astype(np.float64))
         active = self.rng.random(len(worlds)) < self.share
-        drawn = self.rng.integers(self.min_steps, self.episode_steps, len(worlds))
+        drawn = self.rng.integers(self.min_steps, self.max_steps + 1, len(worlds))
         self.preplay_steps[worlds] = np.where(active, drawn, 0)
         self.elapsed[worlds] = 0
         tensordict_reset.set("preplay", torch.zeros(n, 1, dtype=torch.bool, device=tensordict_reset.device))
@@ -113,23 +114,31 @@ class ReverseCurriculum:
 
     ``start``: the first floor of ``n``, as a share of the episode. After each epoch the
     deterministic policy is evaluated in ``judge`` (an env whose every episode is pre-played
-    from ``n ~ U{floor, ..., T-1}``); while it succeeds in ``success`` of them, the floor moves
-    back by ``step`` (a share of the episode) and it is evaluated again. Judged on evaluation,
-    not on the training episodes: their exploration (30% random actions) keeps their success
-    at a fraction of the policy's (stack: 0.15-0.24 in training, where the deterministic policy
-    finished about half of the episodes handed over at step 60 or later; docs/RESULTS.md).
+    from ``n ~ U{floor, ..., T-1}``, or with ``band`` from the band just above the floor,
+    ``n ~ U{floor, ..., floor + band - 1}``); while it succeeds in ``success`` of them, the
+    floor moves back by ``step`` (a share of the episode) and it is evaluated again. Judged on
+    evaluation, not on the training episodes: their exploration (30% random actions) keeps
+    their success at a fraction of the policy's (stack: 0.15-0.24 in training, where the
+    deterministic policy finished about half of the episodes handed over at step 60 or later;
+    docs/RESULTS.md). Judged on all of ``floor..T-1``, the late hand-overs, which the policy
+    finishes most often, carry the floor back before the early ones are learned (stack: at
+    the floor of 0, success 0.09-0.29 for hand-overs before step 30, 0.54-0.65 after 60);
+    ``band`` (Salimans and Chen's window of starts) asks for the hardest ones only.
     """
 
-    def __init__(self, preplay: PrePlay, judge: TransformedEnv, start: float, step: float, success: float):
-        if not (0.0 <= start < 1.0 and 0.0 < step <= 1.0 and 0.0 <= success <= 1.0):
+    def __init__(self, preplay: PrePlay, judge: TransformedEnv, start: float, step: float, success: float,
+                 band: float | None = None):
+        if not (0.0 <= start < 1.0 and 0.0 < step <= 1.0 and 0.0 <= success <= 1.0
+                and (band is None or 0.0 < band <= 1.0)):
             raise ValueError(
-                f"pre-play curriculum start={start}, step={step}, success={success}: "
-                "need 0 <= start < 1, 0 < step <= 1 and 0 <= success <= 1"
+                f"pre-play curriculum start={start}, step={step}, success={success}, band={band}: "
+                "need 0 <= start < 1, 0 < step <= 1, 0 <= success <= 1 and band null or in (0, 1]"
             )
         self.preplay, self.judge = preplay, judge
         self.judge.transform.share = 1.0
         self.step = max(1, round(step * preplay.episode_steps))
         self.success = success
+        self.band = None if band is None else max(1, round(band * preplay.episode_steps))
         self.preplay.min_steps = min(round(start * preplay.episode_steps), preplay.episode_steps - 1)
 
     @property
@@ -141,6 +150,8 @@ class ReverseCurriculum:
         success = float("nan")
         while self.floor > 0:
             self.judge.transform.min_steps = self.floor
+            if self.band is not None:
+                self.judge.transform.max_steps = min(self.floor + self.band, self.preplay.episode_steps) - 1
             success = evaluate(self.judge, policy)
             if success < self.success:
                 break
