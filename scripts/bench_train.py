@@ -30,7 +30,12 @@ from torchrl_demoaug.learner.agent import make_agent
 from torchrl_demoaug.learner.checkpoint import TrainingState, save_checkpoint
 from torchrl_demoaug.learner.evaluation import evaluate
 from torchrl_demoaug.learner.factories import (
-    make_buffer, make_collector, make_eval_env, make_loss, make_normalizer_goals, make_train_env,
+    make_buffer,
+    make_collector,
+    make_eval_env,
+    make_loss,
+    make_normalizer_goals,
+    make_train_env,
 )
 from torchrl_demoaug.learner.loss import update
 from torchrl_demoaug.learner.replay import whole_episodes

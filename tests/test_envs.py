@@ -241,7 +241,7 @@ def test_gymnasium_registration(task):
     check_env(env.unwrapped, skip_render_check=True)
     obs, info = env.reset(seed=3)
     assert set(obs) == {"observation", "achieved_goal", "desired_goal"}
-    obs2, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    obs2, reward, _terminated, _truncated, info = env.step(env.action_space.sample())
     assert reward == env.unwrapped.compute_reward(obs2["achieved_goal"], obs2["desired_goal"], info)
     env.close()
 

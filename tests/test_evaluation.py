@@ -35,7 +35,7 @@ def test_success_by_handover_partitions_the_episodes_into_bands():
 
     bands = success_by_handover(env, still, width=20)
     assert [(first, end) for first, end, _, _ in bands] == [(0, 20), (20, 40), (40, 60)]
-    counts = [sum(((draws[0] >= first) & (draws[0] < end))) for first, end, _, _ in bands]
+    counts = [sum((draws[0] >= first) & (draws[0] < end)) for first, end, _, _ in bands]
     assert [count for _, _, count, _ in bands] == counts and sum(counts) == 32
     # Handed over after the follower has carried the cube to its goal, more end in success than before it lifts it.
     assert bands[2][3] > bands[0][3]

@@ -67,7 +67,7 @@ def test_policy_delay_below_one_is_refused():
 
 
 def test_q_filtered_cloning_pulls_the_actor_to_the_demo_actions_it_rates_higher():
-    cfg, agent, loss, optimizer = _learner("ddpg")
+    _, agent, loss, optimizer = _learner("ddpg")
     assert loss.bc_weight == 0.0
     loss.bc_weight, loss.action_l2 = 50.0, 0.0
     batch = agent.normalizer(_buffer(demo_share=1.0, batch_size=128).sample())

@@ -176,8 +176,8 @@ def test_a_hidden_block_by_the_hand_moves_with_it_and_one_away_from_it_stays():
 
 
 def test_euler_angles_match_the_sim():
-    from torchrl_demoaug.sim.rotations import quat_to_euler
     from torchrl_demoaug.perception.transforms import quat_from_rotation
+    from torchrl_demoaug.sim.rotations import quat_to_euler
 
     rotation = rotation_from_vector([0.1, -0.2, 0.7])
     assert np.allclose(euler_from_rotation(rotation), quat_to_euler(quat_from_rotation(rotation)))

@@ -9,8 +9,8 @@ or hold still while the gripper opens or closes.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 

@@ -11,7 +11,14 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from torchrl_demoaug.envs.layout import BLOCK_EULER, BLOCK_POSITION, OBJECT_OBS_DIM, obs_dim, pack_block, pack_observation
+from torchrl_demoaug.envs.layout import (
+    BLOCK_EULER,
+    BLOCK_POSITION,
+    OBJECT_OBS_DIM,
+    obs_dim,
+    pack_block,
+    pack_observation,
+)
 from torchrl_demoaug.robot import ACTION_DIM, EE_SITE, Panda
 from torchrl_demoaug.sim import BatchedWorlds, build_model
 from torchrl_demoaug.sim.addressing import as_index

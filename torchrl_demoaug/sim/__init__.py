@@ -3,4 +3,4 @@
 from torchrl_demoaug.sim.mjcf import MJCF_DIR, ObjectSpec, build_model
 from torchrl_demoaug.sim.worlds import BatchedWorlds
 
-__all__ = ["MJCF_DIR", "ObjectSpec", "build_model", "BatchedWorlds"]
+__all__ = ["MJCF_DIR", "BatchedWorlds", "ObjectSpec", "build_model"]

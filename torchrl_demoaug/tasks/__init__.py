@@ -16,4 +16,4 @@ def make_task(name: str, redraw_solved_starts: bool = False) -> Task:
         raise ValueError(f"unknown task {name!r}; known tasks: {', '.join(sorted(TASKS))}") from None
 
 
-__all__ = ["TASKS", "Task", "Reach", "Push", "PickAndPlace", "Stack", "make_task"]
+__all__ = ["TASKS", "PickAndPlace", "Push", "Reach", "Stack", "Task", "make_task"]
