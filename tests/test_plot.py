@@ -94,7 +94,7 @@ def test_records_are_filed_with_their_status_and_cut_ones_stay_out_of_figures(tm
     other = tmp_path / "runs" / "s0" / "provenance.json"
     other.write_text(other.read_text().replace("10:00", "11:00"))
     refused = subprocess.run([sys.executable, str(ROOT / "scripts" / "results.py"), str(tmp_path / "runs" / "s0"),
-                              "--into", str(results)], capture_output=True, text=True)
+                              "--into", str(results)], capture_output=True, text=True, check=False)
     assert refused.returncode != 0 and "holds the record of another run" in refused.stderr
 
 
@@ -118,5 +118,5 @@ def test_a_record_keeps_the_metadata_of_the_demo_buffer_its_run_read(tmp_path):
     assert json.loads((record / "demo_buffer.json").read_text()) == metadata
     # A buffer whose metadata is gone would leave the record silent about its demonstration: refused.
     (buffer / "demo_buffer.json").unlink()
-    refused = subprocess.run(file_run, capture_output=True, text=True)
+    refused = subprocess.run(file_run, capture_output=True, text=True, check=False)
     assert refused.returncode != 0 and "whose demo_buffer.json is gone" in refused.stderr

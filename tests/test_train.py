@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def train(tmp_path: Path, *overrides: str, check: bool = True) -> subprocess.CompletedProcess:
     env = {**os.environ, "WANDB_MODE": "offline", "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
     cmd = [sys.executable, str(ROOT / "scripts" / "train.py"), "logger.wandb=false", "video_every=0", *overrides]
-    result = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900)
+    result = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900, check=False)
     if check and result.returncode != 0:
         raise AssertionError(f"train.py failed:\n{result.stderr[-4000:]}")
     return result
