@@ -17,6 +17,12 @@ a JSON mapping of ranges). It prints the table and writes a heat map:
 Pre-play: ``--handover 10`` pre-plays every episode for n ~ U{0..T-1} steps and
 prints the policy's success by where it took over, in bands of 10 steps (where a
 reverse curriculum, ``preplay.curriculum``, stands).
+
+Exploration: ``--explore SIGMA SHARE`` scores the policy with Gaussian noise of
+SIGMA on its actions and SHARE of them uniformly random (the paper's 0.2 0.3):
+how often its own training episodes can succeed. With ``--handover`` also by step:
+
+    python scripts/evaluate.py runs/stack/<run> --handover 20 --explore 0.2 0.3
 """
 
 from __future__ import annotations
@@ -42,22 +48,28 @@ def main() -> None:
                         "optionally named NAME=SPEC")
     parser.add_argument("--handover", type=int, default=None, metavar="WIDTH",
                         help="pre-play every episode (n ~ U{0..T-1}) and print success by hand-over step, in bands of WIDTH")
+    parser.add_argument("--explore", nargs=2, type=float, default=None, metavar=("SIGMA", "SHARE"),
+                        help="act with exploration noise (Gaussian SIGMA, SHARE of uniformly random actions), "
+                        "as in training; not with --perturb")
     parser.add_argument("--figure", type=Path, default=None,
                         help="heat map of the --perturb grid (default: <run_dir>/robustness.png)")
     args = parser.parse_args()
+    if args.explore and args.perturb:
+        parser.error("--explore scores the training behaviour; the robustness grid (--perturb) is of the deterministic policy")
+    exploration = explore(args)
     if args.perturb:
         robustness(args)
         return
     if args.handover:
-        handover(args)
+        handover(args, exploration)
         return
 
     policy, cfg, epoch = load_run_policy(args.run_dir)
     cfg = OmegaConf.create(cfg)
     # The env as the run trained in it (its gripper action scale and start draws).
     env = make_panda_env(cfg, args.episodes, args.seed)
-    success, blocks = evaluate_blocks(env, policy)
-    print(f"{cfg.env.task}: success {success:.3f} over {args.episodes} episodes (checkpoint of epoch {epoch})")
+    success, blocks = evaluate_blocks(env, policy, exploration)
+    print(f"{cfg.env.task}: success {success:.3f} over {args.episodes} episodes{described(args)} (checkpoint of epoch {epoch})")
     if len(blocks) > 1:  # which part of a multi-block task fails
         names = ", ".join(f"{spec.name} {share:.3f}" for spec, share in zip(env.task.targets, blocks, strict=True))
         print(f"each block within {env.task.distance_threshold * 100:g} cm of its goal at the end: {names}")
@@ -66,7 +78,23 @@ def main() -> None:
     env.close()
 
 
-def handover(args) -> None:
+def explore(args):
+    """The exploration module of ``--explore``, seeded apart from the env's draws; None without it."""
+    if not args.explore:
+        return None
+    import torch
+
+    from torchrl_demoaug.learner.exploration import GaussianAndRandomActions
+
+    torch.manual_seed(args.seed)  # the module draws from torch's global generator, as in training
+    return GaussianAndRandomActions(*args.explore)
+
+
+def described(args) -> str:
+    return f" with exploration sigma {args.explore[0]:g}, random share {args.explore[1]:g}" if args.explore else ""
+
+
+def handover(args, exploration) -> None:
     from torchrl_demoaug.learner.evaluation import success_by_handover
     from torchrl_demoaug.learner.factories import make_train_env
 
@@ -77,9 +105,10 @@ def handover(args) -> None:
     env = make_train_env(cfg, args.episodes)
     env.set_seed(args.seed)
     env.transform.share = 1.0  # every episode pre-played, n ~ U{0..T-1}
-    print(f"{cfg.env.task}: success by pre-play hand-over step, {args.episodes} episodes (checkpoint of epoch {epoch})\n")
+    print(f"{cfg.env.task}: success by pre-play hand-over step, {args.episodes} episodes{described(args)} "
+          f"(checkpoint of epoch {epoch})\n")
     print("| hand-over at steps | episodes | success |\n|---|---|---|")
-    for first, end, count, share in success_by_handover(env, policy, args.handover):
+    for first, end, count, share in success_by_handover(env, policy, args.handover, exploration):
         print(f"| {first}-{end - 1} | {count} | {share:.2f} |")
     env.close()
 

@@ -39,3 +39,19 @@ def test_success_by_handover_partitions_the_episodes_into_bands():
     assert [count for _, _, count, _ in bands] == counts and sum(counts) == 32
     # Handed over after the follower has carried the cube to its goal, more end in success than before it lifts it.
     assert bands[2][3] > bands[0][3]
+
+
+def test_exploration_scores_the_policy_as_it_acts_in_training():
+    from torchrl_demoaug.envs import PandaEnv
+    from torchrl_demoaug.learner.evaluation import _rollout
+    from torchrl_demoaug.learner.exploration import GaussianAndRandomActions
+
+    env = PandaEnv("push", num_worlds=8, seed=0)
+
+    def still(td):
+        return td.set("action", torch.zeros(td["observation"].shape[:-1] + (4,)))
+
+    assert _rollout(env, still)["action"].abs().max() == 0  # deterministic: the policy's own actions
+    assert _rollout(env, still, GaussianAndRandomActions(0.0, 0.0))["action"].abs().max() == 0
+    noisy = _rollout(env, still, GaussianAndRandomActions(0.0, 1.0))["action"]
+    assert noisy.abs().min() > 0 and noisy.abs().max() <= 1  # every action replaced by a uniform draw in [-1, 1]

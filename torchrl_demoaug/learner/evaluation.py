@@ -1,4 +1,6 @@
-"""The paper's metric: success rate of the deterministic policy at the last step."""
+"""The paper's metric: success rate of the deterministic policy at the last step. Given an
+``exploration`` module (learner/exploration.py), the same counts of the policy as it acts in
+training: what its own episodes can hold of successes, not the paper's metric."""
 
 from __future__ import annotations
 
@@ -10,9 +12,13 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 
 @torch.no_grad()
-def _rollout(env, policy):
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
-        return env.rollout(env.task.max_episode_steps, policy, break_when_any_done=False, auto_cast_to_device=True)
+def _rollout(env, policy, exploration=None):
+    if exploration is None:
+        mode, act = ExplorationType.DETERMINISTIC, policy
+    else:
+        mode, act = ExplorationType.RANDOM, lambda td: exploration(policy(td))
+    with set_exploration_type(mode):
+        return env.rollout(env.task.max_episode_steps, act, break_when_any_done=False, auto_cast_to_device=True)
 
 
 def _share(flags: torch.Tensor) -> float:
@@ -20,23 +26,23 @@ def _share(flags: torch.Tensor) -> float:
     return int(flags.sum()) / flags.numel()
 
 
-def evaluate(env, policy) -> float:
+def evaluate(env, policy, exploration=None) -> float:
     """One fixed-length episode in every world of ``env``; share that end in success."""
-    return _share(_rollout(env, policy)["next", "is_success"][:, -1])
+    return _share(_rollout(env, policy, exploration)["next", "is_success"][:, -1])
 
 
-def evaluate_blocks(env, policy) -> tuple[float, list[float]]:
+def evaluate_blocks(env, policy, exploration=None) -> tuple[float, list[float]]:
     """As ``evaluate``, and for each block (stack: bottom, top) the share of episodes
     that end with it within the task's distance of its own goal."""
-    rollout = _rollout(env, policy)
+    rollout = _rollout(env, policy, exploration)
     return _share(rollout["next", "is_success"][:, -1]), final_block_shares(env.task, rollout["next"][:, -1])
 
 
-def success_by_handover(env, policy, width: int) -> list[tuple[int, int, int, float]]:
+def success_by_handover(env, policy, width: int, exploration=None) -> list[tuple[int, int, int, float]]:
     """In an env whose every episode is pre-played (share 1), the deterministic policy's success by
     where pre-play handed over: ``(first step, last step + 1, episodes, success share)`` per band of
     ``width`` steps. Where a reverse curriculum stands: the bands the policy finishes from."""
-    rollout = _rollout(env, policy)
+    rollout = _rollout(env, policy, exploration)
     handover = rollout["next", "preplay"].reshape(rollout.shape[0], -1).sum(-1)
     solved = rollout["next", "is_success"][:, -1].reshape(-1)
     bands = []
