@@ -39,9 +39,10 @@ def evaluate_blocks(env, policy, exploration=None) -> tuple[float, list[float]]:
 
 
 def success_by_handover(env, policy, width: int, exploration=None) -> list[tuple[int, int, int, float]]:
-    """In an env whose every episode is pre-played (share 1), the deterministic policy's success by
-    where pre-play handed over: ``(first step, last step + 1, episodes, success share)`` per band of
-    ``width`` steps. Where a reverse curriculum stands: the bands the policy finishes from."""
+    """In an env whose every episode is pre-played (share 1), the policy's success (deterministic
+    unless ``exploration`` is given) by where pre-play handed over: ``(first step, last step + 1,
+    episodes, success share)`` per band of ``width`` steps. Where a reverse curriculum stands:
+    the bands the policy finishes from."""
     rollout = _rollout(env, policy, exploration)
     handover = rollout["next", "preplay"].reshape(rollout.shape[0], -1).sum(-1)
     solved = rollout["next", "is_success"][:, -1].reshape(-1)
