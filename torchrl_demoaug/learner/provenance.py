@@ -1,7 +1,9 @@
 """Where a run's numbers come from: ``<run>/provenance.json``, kept beside its metrics.
 
 It records the code (git commit, and whether the tree had uncommitted
-changes), the command, the machine (cores, torch threads, device), each
+changes), the command, the machine (cores, torch threads, device) and the
+versions of the packages the numbers depend on (MuJoCo's physics changes
+between releases: docs/ENVIRONMENTS.md, "MuJoCo versions"), each
 stretch of time the run trained (a resumed run adds one), and whether it is
 still running, finished all its epochs, or met its stop rule. A run killed
 mid-way keeps status "running": ``scripts/results.py record`` files such a
@@ -18,7 +20,10 @@ import sys
 from datetime import datetime, timezone
 from pathlib import Path
 
+import mujoco
+import tensordict
 import torch
+import torchrl
 
 FILE = "provenance.json"
 PACKAGE_DIR = Path(__file__).resolve().parents[1]
@@ -43,6 +48,16 @@ def code_version() -> dict:
     return {"git_commit": commit, "git_dirty": None if status is None else bool(status)}
 
 
+def _refuse_other_physics(record: dict, path: Path) -> None:
+    """A run resumed under another MuJoCo release would splice two physics into one curve."""
+    recorded = record["segments"][-1]["machine"].get("mujoco") if record["segments"] else None
+    if recorded is not None and recorded != mujoco.__version__:
+        raise RuntimeError(
+            f"{path}: this run trained with mujoco {recorded}, this process has mujoco {mujoco.__version__}; "
+            f"resume it with `pip install mujoco=={recorded}`, or start a new run"
+        )
+
+
 class RunProvenance:
     def __init__(self, run_dir: Path, device: str, resuming: bool, torch_threads: int):
         """``torch_threads``: the intra-op threads the updates run on (train.py collects on one and
@@ -50,6 +65,7 @@ class RunProvenance:
         self.path = Path(run_dir) / FILE
         if resuming and self.path.is_file():
             self.record = json.loads(self.path.read_text())
+            _refuse_other_physics(self.record, self.path)
         else:
             self.record = {"segments": []}
         self.record.update(status="running", stop_reason=None)
@@ -63,6 +79,9 @@ class RunProvenance:
                     "torch_threads": torch_threads,
                     "device": device,
                     "torch": torch.__version__,
+                    "torchrl": torchrl.__version__,
+                    "tensordict": tensordict.__version__,
+                    "mujoco": mujoco.__version__,
                 },
                 "started": _now(),
                 "ended": None,
