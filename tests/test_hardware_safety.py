@@ -29,12 +29,13 @@ def test_a_box_without_volume_is_refused():
 
 def test_first_ctrl_c_asks_to_stop_second_aborts():
     interrupt = OperatorInterrupt()
+    before = signal.getsignal(signal.SIGINT)  # SIG_IGN, not Python's handler, in a process started in the background
     with interrupt.installed():
         os.kill(os.getpid(), signal.SIGINT)
         assert interrupt.requested and interrupt.reason == "Ctrl-C"
         with pytest.raises(KeyboardInterrupt):
             os.kill(os.getpid(), signal.SIGINT)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before
 
 
 def test_the_console_operator_moves_only_on_yes():
