@@ -48,7 +48,7 @@ from torchrl_demoaug.learner.factories import (
 )
 from torchrl_demoaug.learner.loss import moves_targets, update, updates_actor
 from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger, stop_rule_met
-from torchrl_demoaug.learner.provenance import RunProvenance
+from torchrl_demoaug.learner.provenance import RunProvenance, refuse_resume_under_other_physics
 from torchrl_demoaug.learner.replay import whole_episodes
 
 log = logging.getLogger("train")
@@ -91,6 +91,8 @@ def loss_means(losses: list) -> dict:
 def main(cfg: DictConfig) -> float:
     cfg, run_dir, resuming = run_config(cfg)
     validate(cfg)
+    if resuming:
+        refuse_resume_under_other_physics(run_dir)
     run_lock = claim_run_directory(run_dir, new_run=not resuming)  # no second process trains into run_dir
     if not resuming:
         OmegaConf.save(cfg, run_dir / "train_config.yaml")

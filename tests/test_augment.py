@@ -273,7 +273,7 @@ def test_the_noiseless_pick_and_place_recording_succeeds_from_nearly_every_draw(
     """A guard on the contact physics itself: with MuJoCo 4.2.0 grasps slip and this share falls
     to about 0.4 (1.0 with 4.0.1 and 4.1.0), which would silently halve every demo buffer."""
     sim = TaskSimulation(make_task("pick_and_place"), num_worlds=24, seed=0)
-    augmenter = DemoAugmenter(sim, load_shipped("pick_and_place"), NoiseRanges((0.0, 0.0), (0.1, 0.5)), seed=0)
+    augmenter = DemoAugmenter(sim, load_shipped("pick_and_place"), NoiseRanges(sigma=(0.0, 0.0)), seed=0)
     _, success = augmenter.run_batch()
     sim.close()
     assert success.mean() >= 0.9, f"{success.sum()} of {success.size} noiseless attempts succeeded"

@@ -58,6 +58,13 @@ def _refuse_other_physics(record: dict, path: Path) -> None:
         )
 
 
+def refuse_resume_under_other_physics(run_dir: Path) -> None:
+    """The same check, before a resume spends minutes building envs and loading its buffer."""
+    path = Path(run_dir) / FILE
+    if path.is_file():
+        _refuse_other_physics(json.loads(path.read_text()), path)
+
+
 class RunProvenance:
     def __init__(self, run_dir: Path, device: str, resuming: bool, torch_threads: int):
         """``torch_threads``: the intra-op threads the updates run on (train.py collects on one and
