@@ -276,7 +276,9 @@ def test_a_robot_error_ends_the_episode_cleanly(tmp_path):
         twin = FrankySimTwin(TASK, driver, START, goal_tag_id=GOAL_TAG, seed=1)
         env = make_env((server, driver, twin), tmp_path)
         td = env.reset()
+        assert not env.parked, env.park_reason
         outputs = run_steps(env, td, [[0.5, 0.0, 0.0, 0.0]] * 3)
+        assert len(outputs) == 3 and not outputs[-1]["done"].item(), env.last_stop_reason
         server.stop()
         outputs = run_steps(env, outputs[-1], [[0.5, 0.0, 0.0, 0.0]] * 10)
         assert len(outputs) == 1 and outputs[0]["done"].item() and outputs[0]["truncated"].item()
