@@ -281,8 +281,8 @@ def test_the_noiseless_pick_and_place_recording_succeeds_from_nearly_every_draw(
 
 def test_generate_raises_when_attempts_run_out():
     demo = load_shipped("pick_and_place")
-    # Never closes the gripper. Even so, two unseeded attempts succeeded now and then (for 10 of
-    # generate's seeds 0-59), so the draws are seeded: seed 0's two attempts both fail.
+    # Never closes the gripper. Even so, unseeded attempts succeeded now and then (a CI run failed
+    # on it), so the draws are seeded: seed 0's two attempts both fail.
     demo.waypoints[:, 3] = 0.08
     sim = TaskSimulation(make_task("pick_and_place"), num_worlds=2, seed=0)
     with pytest.raises(RuntimeError, match="only 0 of 1 successful episodes after 2 attempts"):
