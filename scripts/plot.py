@@ -147,7 +147,12 @@ def draw_mean_and_band(ax, x, mean, std, label: str, line: str = "-", color=None
     ax.fill_between(x, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), color=drawn.get_color(), alpha=alpha)
 
 
-def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, reference_label: str = "") -> None:
+def seed_count(n: int) -> str:
+    return f"{n} seed" if n == 1 else f"{n} seeds"
+
+
+def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, reference_label: str = ""):
+    """Draw the curves, save them to `out`, and return the figure."""
     fig, ax = plt.subplots(figsize=(6, 4))
     x_end = 0.0
     for name, seeds in sorted(runs.items()):
@@ -155,12 +160,12 @@ def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, re
         x = np.mean([s[x_key][:n] for s in seeds], axis=0)
         x_end = max(x_end, x[-1])
         success = np.stack([s[y_key][:n] for s in seeds])
-        draw_mean_and_band(ax, x, success.mean(0), success.std(0), f"{name} ({len(seeds)} seeds)")
+        draw_mean_and_band(ax, x, success.mean(0), success.std(0), f"{name} ({seed_count(len(seeds))})")
     if reference is not None:
         # Up to the first reference point past the runs' end, so the line reaches the edge.
         n = int(np.searchsorted(reference[x_key], x_end)) + 1
         draw_mean_and_band(ax, reference[x_key][:n], reference["mean"][:n], reference["std"][:n],
-                           f"{reference_label} ({reference['seeds']} seeds)", line="--", color="k", alpha=0.1)
+                           f"{reference_label} ({seed_count(reference['seeds'])})", line="--", color="k", alpha=0.1)
         ax.set_xlim(right=x_end)
     ax.set_xlabel(X_LABELS[x_key])
     ax.set_ylabel(Y_LABELS[y_key])
@@ -171,6 +176,7 @@ def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, re
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=120)
+    return fig
 
 
 def main() -> None:

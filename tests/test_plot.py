@@ -120,3 +120,20 @@ def test_a_record_keeps_the_metadata_of_the_demo_buffer_its_run_read(tmp_path):
     (buffer / "demo_buffer.json").unlink()
     refused = subprocess.run(file_run, capture_output=True, text=True, check=False)
     assert refused.returncode != 0 and "whose demo_buffer.json is gone" in refused.stderr
+
+
+def test_the_legend_counts_one_seed_in_the_singular(tmp_path):
+    import importlib.util
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    spec = importlib.util.spec_from_file_location("plot_script", ROOT / "scripts" / "plot.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    write_run(tmp_path / "one" / "s0", "alone", [0.1, 0.2])
+    write_run(tmp_path / "two" / "s0", "pair", [0.1, 0.2])
+    write_run(tmp_path / "two" / "s1", "pair", [0.3, 0.4])
+    figure = script.plot(script.load_runs([tmp_path]), "epoch", "eval_success", tmp_path / "c.png", "")
+    labels = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
+    assert labels == ["alone (1 seed)", "pair (2 seeds)"]
