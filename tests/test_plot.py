@@ -125,9 +125,6 @@ def test_a_record_keeps_the_metadata_of_the_demo_buffer_its_run_read(tmp_path):
 def test_the_legend_counts_one_seed_in_the_singular(tmp_path):
     import importlib.util
 
-    import matplotlib
-
-    matplotlib.use("Agg")
     spec = importlib.util.spec_from_file_location("plot_script", ROOT / "scripts" / "plot.py")
     script = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(script)
