@@ -18,6 +18,7 @@ Every measurement is repeated and interleaved; medians are reported.
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import statistics
 import time
@@ -47,7 +48,7 @@ class EpisodeBench:
         self.actions = [torch.rand(self.env.action_spec.shape, generator=generator) * 2 - 1 for _ in range(self.steps)]
         self.pool = ThreadPoolExecutor(threads) if threads > 1 else None
         bounds = np.linspace(0, num_worlds, threads + 1).astype(int)
-        self.chunks = [range(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
+        self.chunks = [range(a, b) for a, b in itertools.pairwise(bounds)]
         self.controls = self._play(record=True)
 
     def _play(self, record: bool = False, times: np.ndarray | None = None) -> list[np.ndarray]:

@@ -84,8 +84,9 @@ class EvaluateAndStop(BaseCallback):
         wall_clock = time.perf_counter() - self.started
         success = evaluate(self.model, self.eval_env, self.args.eval_episodes, 10_000 * (len(self.rows) + 1))
         steps = self.num_timesteps
-        row = dict(epoch=len(self.rows), eval_success=success, train_success=float("nan"), env_steps=steps,
-                   episodes=steps // self.eval_env.unwrapped.task.max_episode_steps, wall_clock_s=round(wall_clock, 2))
+        row = {"epoch": len(self.rows), "eval_success": success, "train_success": float("nan"), "env_steps": steps,
+               "episodes": steps // self.eval_env.unwrapped.task.max_episode_steps,
+               "wall_clock_s": round(wall_clock, 2)}
         self.rows.append(row)
         with (self.run_dir / "metrics.csv").open("w", newline="") as f:
             writer = csv.DictWriter(f, COLUMNS)
@@ -143,8 +144,8 @@ def main() -> None:
         gradient_steps=PAPER_UPDATES_PER_ROUND,
         action_noise=NormalActionNoise(np.zeros(4), 0.2 * np.ones(4)),
         replay_buffer_class=HerReplayBuffer,
-        replay_buffer_kwargs=dict(n_sampled_goal=4, goal_selection_strategy="future"),
-        policy_kwargs=dict(net_arch=[256, 256, 256]),
+        replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future"},
+        policy_kwargs={"net_arch": [256, 256, 256]},
         seed=args.seed,
         device="cpu",
     )

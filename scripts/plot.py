@@ -26,9 +26,9 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from omegaconf import OmegaConf  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from omegaconf import OmegaConf
 
 SHARE_COLUMNS = ("eval_success", "train_success")
 
@@ -71,8 +71,8 @@ def load_runs(roots: list[Path], include_cut: bool = False) -> dict[str, list[di
 
 def summarize(runs, threshold: float) -> list[str]:
     lines = [
-        f"| experiment | seeds | epochs | final success (mean ± std) | first epoch mean >= {threshold:.0%} "
-        f"| env steps then | wall clock then (s, mean) |",
+        (f"| experiment | seeds | epochs | final success (mean ± std) | first epoch mean >= {threshold:.0%} "
+         "| env steps then | wall clock then (s, mean) |"),
         "|---|---|---|---|---|---|---|",
     ]
     for name, seeds in sorted(runs.items()):

@@ -60,9 +60,9 @@ def file_record(run_dir: Path, into: Path, replace: bool = False) -> tuple[Path,
         provenance["status"] = "cut"
     target = record_dir(run_dir, into)
     existing = target / "provenance.json"
-    if existing.is_file() and not replace:
-        if run_identity(json.loads(existing.read_text())) != run_identity(provenance):
-            raise SystemExit(f"{target} holds the record of another run; pass --replace to overwrite it")
+    if (existing.is_file() and not replace
+            and run_identity(json.loads(existing.read_text())) != run_identity(provenance)):
+        raise SystemExit(f"{target} holds the record of another run; pass --replace to overwrite it")
     staging = target.with_name(target.name + ".writing")
     if staging.exists():
         shutil.rmtree(staging)

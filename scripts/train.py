@@ -77,13 +77,13 @@ def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool]:
 def loss_means(losses: list) -> dict:
     """The epoch's mean of each logged loss term (the actor's over the updates that computed it)."""
     def mean(keys: tuple[str, ...]) -> float:
-        values = [out[key] for out in losses for key in keys if key in out.keys()]
+        values = [out[key] for out in losses for key in keys if key in out]
         return torch.stack(values).mean().item() if values else float("nan")
 
     means = {"loss_actor": mean(("loss_actor",)), "loss_critic": mean(("loss_value", "loss_qvalue")),
              "mean_q": mean(("pred_value",))}
     # Behaviour cloning (algo.bc_weight > 0): its loss, and the share of demo rows the Q-filter let through.
-    means.update({key: mean((key,)) for key in ("bc_loss", "bc_accepted") if any(key in out.keys() for out in losses)})
+    means.update({key: mean((key,)) for key in ("bc_loss", "bc_accepted") if any(key in out for out in losses)})
     return means
 
 

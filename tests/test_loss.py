@@ -48,7 +48,7 @@ def test_td3_updates_its_actor_every_second_update_and_its_critic_every_update()
         actor, critic = _snapshot(loss.actor_network_params), _snapshot(loss.qvalue_network_params)
         losses = _one_update(agent, loss, optimizer, update_index, cfg.algo.policy_delay)
         assert _changed(actor, loss.actor_network_params) == actor_moves, update_index
-        assert ("loss_actor" in losses.keys()) == actor_moves  # not even computed when unused
+        assert ("loss_actor" in losses) == actor_moves  # not even computed when unused
         assert _changed(critic, loss.qvalue_network_params), update_index
 
 
@@ -80,7 +80,7 @@ def test_q_filtered_cloning_pulls_the_actor_to_the_demo_actions_it_rates_higher(
         optimizer.step()
     assert last["bc_loss"] < 0.5 * first["bc_loss"]
     loss.bc_weight = 0.0
-    assert "bc_loss" not in update_losses(loss, batch).keys()
+    assert "bc_loss" not in update_losses(loss, batch)
 
 
 @pytest.mark.parametrize("algo", ["ddpg", "td3", "sac"])

@@ -103,9 +103,8 @@ def test_bad_configs_are_refused_with_the_fix(overrides, message):
 
     from torchrl_demoaug.learner.factories import validate
 
-    with pytest.raises(Exception) as refused:
-        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-            validate(compose("train", overrides=overrides))
+    with pytest.raises(Exception) as refused, initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        validate(compose("train", overrides=overrides))
     assert message in str(refused.value)
 
 

@@ -7,7 +7,7 @@ import os
 if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
     os.environ["MUJOCO_GL"] = "egl"
 
-from torchrl_demoaug.envs.gym_env import register_gym_envs  # noqa: E402
+from torchrl_demoaug.envs.gym_env import register_gym_envs
 
 register_gym_envs()
 

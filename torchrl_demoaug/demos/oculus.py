@@ -426,9 +426,9 @@ def _shipped_for(path: Path, task: str, style: str | None) -> Recording | None:
     """The shipped recording ``path`` is (same bytes) if it is one of ``task`` (and ``style``), else None."""
     digest = hashlib.sha256(path.read_bytes()).hexdigest()
     for recording in SHIPPED_DEMOS.values():
-        if recording.task == task and style in (None, recording.style) and recording.path.exists():
-            if hashlib.sha256(recording.path.read_bytes()).hexdigest() == digest:
-                return recording
+        if (recording.task == task and style in (None, recording.style) and recording.path.exists()
+                and hashlib.sha256(recording.path.read_bytes()).hexdigest() == digest):
+            return recording
     return None
 
 

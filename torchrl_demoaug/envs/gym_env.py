@@ -8,6 +8,8 @@ Observations are dicts (``observation``, ``achieved_goal``, ``desired_goal``);
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
@@ -24,7 +26,7 @@ GYM_IDS = {
 
 
 class PandaGoalEnv(gym.Env):
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+    metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 25}
 
     def __init__(self, task: str = "push", render_mode: str | None = None, camera: str = "front", randomization="none"):
         self.task = make_task(task)
@@ -32,7 +34,7 @@ class PandaGoalEnv(gym.Env):
         self.sim = TaskSimulation(self.task, num_worlds=1, randomization=randomization)
         self.render_mode = render_mode
         self.camera = camera
-        box = lambda n: spaces.Box(-np.inf, np.inf, shape=(n,), dtype=np.float32)  # noqa: E731
+        box = lambda n: spaces.Box(-np.inf, np.inf, shape=(n,), dtype=np.float32)
         self.observation_space = spaces.Dict(
             observation=box(self.sim.obs_dim), achieved_goal=box(self.sim.goal_dim), desired_goal=box(self.sim.goal_dim)
         )

@@ -82,7 +82,7 @@ class PandaEnv(EnvBase):
     # -- EnvBase hooks ------------------------------------------------------------------
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         mask = None
-        if tensordict is not None and "_reset" in tensordict.keys():
+        if tensordict is not None and "_reset" in tensordict:
             mask = tensordict.get("_reset").reshape(-1).cpu().numpy()
         obs = self.sim.reset(mask)
         false = np.zeros(self.sim.num_worlds, dtype=bool)

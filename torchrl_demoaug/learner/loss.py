@@ -64,7 +64,7 @@ class DDPGHERLoss(DDPGLoss):
         action = td.get(self.actor_network.out_keys[0])
         l2 = action.pow(2).mean()
         loss, metadata = -q.mean() + self.action_l2 * l2, {"action_l2": l2.detach()}
-        if self.bc_weight > 0 and "from_demo" in tensordict.keys():
+        if self.bc_weight > 0 and "from_demo" in tensordict:
             demo = tensordict.get("from_demo").reshape(-1)
             if demo.any():
                 bc, accepted = self._filtered_cloning(tensordict[demo], action[demo], q[demo])
@@ -109,7 +109,7 @@ def update_losses(loss_module, batch: TensorDictBase, update_actor: bool = True)
     elif isinstance(loss_module, TD3Loss):
         key, (loss, metadata) = "loss_qvalue", loss_module.value_loss(batch)
     else:
-        raise ValueError(f"{type(loss_module).__name__} has no critic-only update; use algo.policy_delay=1")
+        raise TypeError(f"{type(loss_module).__name__} has no critic-only update; use algo.policy_delay=1")
     metadata.pop("td_error", None)  # per sample, for prioritised replay, which this buffer is not
     return TensorDict({key: loss, **metadata}, [])
 

@@ -12,6 +12,8 @@ train on achieved goals are normalised by their own distribution.
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
@@ -51,8 +53,8 @@ class ObservationGoalNormalizer(TensorDictModuleBase):
     """Writes normalised ``observation_norm`` / ``goal_norm`` at the root and, when
     present, under ``next`` (the loss's bootstrapped target needs both)."""
 
-    in_keys = ["observation", "desired_goal"]
-    out_keys = ["observation_norm", "goal_norm"]
+    in_keys: ClassVar[list[str]] = ["observation", "desired_goal"]
+    out_keys: ClassVar[list[str]] = ["observation_norm", "goal_norm"]
 
     def __init__(self, obs_dim: int, goal_dim: int, eps: float = 0.01, clip: float = 5.0):
         super().__init__()

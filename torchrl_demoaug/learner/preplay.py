@@ -68,7 +68,7 @@ class PrePlay(Transform):
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
         n = len(self.elapsed)
         mask = None
-        if tensordict is not None and "_reset" in tensordict.keys():
+        if tensordict is not None and "_reset" in tensordict:
             mask = tensordict.get("_reset").reshape(-1).cpu().numpy()
         worlds = np.arange(n) if mask is None else np.flatnonzero(mask)
         starts = tensordict_reset.get("achieved_goal").cpu().numpy().reshape(n, self.n_objects, 3)

@@ -10,6 +10,7 @@ everything above this layer is vectorised over worlds.
 from __future__ import annotations
 
 import copy
+import itertools
 import os
 from concurrent.futures import ThreadPoolExecutor
 
@@ -62,7 +63,7 @@ class BatchedWorlds:
         threads = num_threads if num_threads is not None else min(os.cpu_count() or 1, num_worlds)
         threads = max(1, min(threads, num_worlds))
         bounds = np.linspace(0, num_worlds, threads + 1).astype(int)
-        self._chunks = [range(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
+        self._chunks = [range(a, b) for a, b in itertools.pairwise(bounds)]
         self._pool = ThreadPoolExecutor(threads) if threads > 1 else None
         self._ctrl = np.zeros((n, model.nu))
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
