@@ -5,6 +5,7 @@
     python scripts/bench_contact.py --attempts 128 --variants before after --demos push_pickup push_drag pick_and_place stack
     python scripts/bench_contact.py --oracle 200 --variants before after   # scripted-oracle success per variant
     python scripts/bench_contact.py --variants before after --pybullet panda-gym "panda-gym, MuJoCo before"
+    python scripts/bench_contact.py --variants after --substeps 20 16 12 10 --attempts 512 --demos push_drag stack --oracle 200
 
 --pybullet runs the same follower in panda-gym's own PyBullet tasks (pip install -e .[bench]),
 fingers free as in the paper; "panda-gym, MuJoCo before" sets PyBullet's table and finger
@@ -21,6 +22,12 @@ combined friction), which the --friction table measures on both engines:
 the force at which a horizontal push (at the cube's centre) starts sliding
 a 1 kg cube on the table.
 
+--substeps crosses every variant with physics timesteps: the 40 ms control
+step in that many substeps (the MJCF's 2 ms: 20), so a coarser timestep is
+cheaper per env step. The oracle table then also gives the oracle rollouts'
+env steps/s on one thread, the median of --repeats interleaved rollouts, and
+its ratio to the first row.
+
 Shares: the augmentation (the shipped recordings, P-controller + noise) as
 scripts/parity_checks.py measures it, at the training settings by default
 (gripper action scale 0.3, the authors' noise process; conf/augment_demo.yaml),
@@ -34,6 +41,8 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
+import statistics
+import time
 from collections.abc import Iterator
 
 import mujoco
@@ -42,7 +51,7 @@ import numpy as np
 from torchrl_demoaug.demos.augment import DemoAugmenter
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.oculus import load_shipped
-from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.envs.core import CONTROL_PERIOD, TaskSimulation
 from torchrl_demoaug.envs.layout import ROBOT_OBS_DIM
 from torchrl_demoaug.oracles import ScriptedPolicy
 from torchrl_demoaug.sim import mjcf
@@ -114,14 +123,17 @@ def _set(spec: mujoco.MjSpec, file_name: str, v: dict) -> None:
 
 
 @contextlib.contextmanager
-def contact_variant(v: dict | None) -> Iterator[None]:
-    """Models built inside compose their MJCF files with the variant's contact parameters (None: as is)."""
+def contact_variant(v: dict | None, substeps: int | None = None) -> Iterator[None]:
+    """Models built inside compose their MJCF files with the variant's contact parameters (None: as is),
+    and with the timestep that makes ``substeps`` physics steps per control step (None: the MJCF's)."""
     original = mjcf._load
 
     def load(file_name: str) -> mujoco.MjSpec:
         spec = original(file_name)
         if v is not None:
             _set(spec, file_name, v)
+        if substeps is not None and file_name == "scene.xml":
+            spec.option.timestep = CONTROL_PERIOD / substeps
         return spec
 
     mjcf._load = load
@@ -166,15 +178,18 @@ def share(demo_name: str, attempts: int, scale: float, process: str, seed: int) 
     return augmenter.successes / augmenter.attempts, float(np.concatenate(tipped).mean())
 
 
-def oracle(task: str, episodes: int, seed: int) -> float:
+def oracle(task: str, episodes: int, seed: int) -> tuple[float, float]:
+    """(success rate, env steps/s of the rollout on one thread, policy included)."""
     sim = TaskSimulation(make_task(task), num_worlds=episodes, seed=seed, num_threads=1)
     policy = ScriptedPolicy(sim)
     obs = sim.reset()
     policy.reset()
+    start = time.perf_counter()
     for _ in range(sim.task.max_episode_steps):
         obs = sim.step(policy.act(obs)).obs
+    steps_per_s = episodes * sim.task.max_episode_steps / (time.perf_counter() - start)
     sim.close()
-    return float(np.mean(obs.is_success))
+    return float(np.mean(obs.is_success)), steps_per_s
 
 
 # -- the per-pair friction, measured ------------------------------------------------------
@@ -375,11 +390,24 @@ def main() -> None:
     parser.add_argument(
         "--oracle", type=int, default=0, help="also the scripted oracle's success over this many episodes (seed 11)"
     )
+    parser.add_argument(
+        "--substeps",
+        type=int,
+        nargs="+",
+        default=None,
+        help="physics substeps per 40 ms control step to cross the variants with (the MJCF's 2 ms: 20)",
+    )
+    parser.add_argument("--repeats", type=int, default=3, help="interleaved oracle rollouts per row (for steps/s)")
     args = parser.parse_args()
 
     if args.friction:
         friction_table(args.variants)
         return
+    rows = [(name, n) for name in args.variants for n in (args.substeps or [None])]
+
+    def label(name: str, substeps: int | None) -> str:
+        return name if substeps is None else f"{name}, {1000 * CONTROL_PERIOD / substeps:.3g} ms x {substeps}"
+
     if args.attempts > 0:
         print(
             f"augmentation success share, {args.attempts} attempts per cell, gripper scale {args.scale}, "
@@ -387,13 +415,13 @@ def main() -> None:
         )
         print("| variant | " + " | ".join(args.demos) + " |")
         print("|---|" + "---|" * len(args.demos))
-        for name in args.variants:
+        for name, substeps in rows:
             cells = []
             for demo in args.demos:
-                with contact_variant(VARIANTS[name]):
+                with contact_variant(VARIANTS[name], substeps):
                     p, tipped = share(demo, args.attempts, args.scale, args.process, args.seed)
                 cells.append(f"{p:.3f} +- {_stderr(p, args.attempts):.3f} (tipped {tipped:.2f})")
-            print(f"| {name} | " + " | ".join(cells) + " |", flush=True)
+            print(f"| {label(name, substeps)} | " + " | ".join(cells) + " |", flush=True)
         for name in args.pybullet:
             frictions, cells = PYBULLET_VARIANTS[name], []
             for demo in args.demos:
@@ -403,13 +431,28 @@ def main() -> None:
         print()
     if args.oracle:
         tasks = ("push", "pick_and_place", "stack")
-        print(f"scripted oracle success, {args.oracle} episodes, seed 11\n")
+        # Repeats go round every row before the next, so a change in the machine's load hits all rows alike.
+        rates, speeds = {}, {row: {t: [] for t in tasks} for row in rows}
+        for _ in range(args.repeats):
+            for name, substeps in rows:
+                with contact_variant(VARIANTS[name], substeps):
+                    results = {t: oracle(t, args.oracle, 11) for t in tasks}
+                rates[name, substeps] = [results[t][0] for t in tasks]  # the same every repeat: seeded
+                for t in tasks:
+                    speeds[name, substeps][t].append(results[t][1])
+        print(
+            f"scripted oracle success, {args.oracle} episodes, seed 11; env steps/s on one thread "
+            f"(median of {args.repeats} interleaved rollouts) and its ratio to the first row\n"
+        )
         print("| variant | " + " | ".join(tasks) + " |")
         print("|---|" + "---|" * len(tasks))
-        for name in args.variants:
-            with contact_variant(VARIANTS[name]):
-                rates = [oracle(t, args.oracle, 11) for t in tasks]
-            print(f"| {name} | " + " | ".join(f"{r:.3f}" for r in rates) + " |", flush=True)
+        first = {t: statistics.median(speeds[rows[0]][t]) for t in tasks}
+        for row in rows:
+            cells = []
+            for t, r in zip(tasks, rates[row], strict=True):
+                speed = statistics.median(speeds[row][t])
+                cells.append(f"{r:.3f} ({speed:,.0f} steps/s, {speed / first[t]:.2f}x)")
+            print(f"| {label(*row)} | " + " | ".join(cells) + " |", flush=True)
 
 
 if __name__ == "__main__":

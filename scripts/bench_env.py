@@ -31,7 +31,6 @@ import numpy as np
 import torch
 
 from torchrl_demoaug.envs import PandaEnv
-from torchrl_demoaug.envs.core import N_SUBSTEPS
 from torchrl_demoaug.envs.gym_env import GYM_IDS
 
 PANDA_GYM_IDS = {"push": "PandaPush-v3", "pick_and_place": "PandaPickAndPlace-v3", "stack": "PandaStack-v3"}
@@ -84,12 +83,12 @@ class EpisodeBench:
     def _replay(self, times: np.ndarray | None = None) -> None:
         """The recorded controls as bare physics from the same start; each step's seconds into ``times``."""
         self._restart()
-        model, datas = self.sim.model, self.sim.worlds.datas
+        model, datas, substeps = self.sim.model, self.sim.worlds.datas, self.sim.worlds.n_substeps
 
         def replay(chunk, ctrl):
             for i in chunk:
                 datas[i].ctrl[:] = ctrl[i]
-                mujoco.mj_step(model, datas[i], N_SUBSTEPS)
+                mujoco.mj_step(model, datas[i], substeps)
 
         for k, ctrl in enumerate(self.controls):
             start = time.perf_counter()

@@ -8,6 +8,7 @@ from torchrl.envs.utils import check_env_specs
 
 import torchrl_demoaug  # noqa: F401  (registers the Gymnasium ids)
 from torchrl_demoaug.envs import PandaEnv, TaskSimulation, layout, make_env
+from torchrl_demoaug.envs.core import CONTROL_PERIOD, control_substeps
 from torchrl_demoaug.envs.gym_env import GYM_IDS
 from torchrl_demoaug.robot import EE_SITE, FINGER_JOINTS
 from torchrl_demoaug.sim.addressing import as_index
@@ -202,6 +203,18 @@ def test_unstable_world_is_reset_and_flagged():
     assert np.isfinite(result.obs.observation).all()
     assert sim.elapsed_steps.tolist() == [2, 0]
     sim.close()
+
+
+def test_the_control_step_is_40_ms_whatever_the_timestep():
+    sim = TaskSimulation(make_task("push"))
+    assert sim.worlds.n_substeps * sim.model.opt.timestep == pytest.approx(CONTROL_PERIOD)
+    assert sim.worlds.n_substeps == 20  # the MJCF's 2 ms
+    assert control_substeps(0.004) == 10
+    assert control_substeps(CONTROL_PERIOD / 12) == 12
+    with pytest.raises(ValueError, match=r"timestep 0.003 s does not divide the 0.04 s control period"):
+        control_substeps(0.003)
+    with pytest.raises(ValueError, match="does not divide"):
+        control_substeps(0.05)
 
 
 def test_unknown_task_lists_known_ones():

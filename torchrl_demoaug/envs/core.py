@@ -27,7 +27,22 @@ from torchrl_demoaug.sim.randomization import Randomization, WorldDraw, draw
 from torchrl_demoaug.sim.rotations import mat_to_euler
 from torchrl_demoaug.tasks import Task
 
-N_SUBSTEPS = 20  # 20 x 2 ms = one 40 ms control step (25 Hz), as panda-gym
+CONTROL_PERIOD = 0.04  # seconds: one control step (25 Hz), as panda-gym
+
+
+def control_substeps(timestep: float) -> int:
+    """Physics steps per control step, from the MJCF's timestep (mjcf/scene.xml: 2 ms, 20 substeps).
+
+    The control period stays 40 ms whatever the timestep, so a timestep that
+    does not divide it is refused rather than silently changing the policy's rate.
+    """
+    substeps = round(CONTROL_PERIOD / timestep)
+    if substeps < 1 or abs(substeps * timestep - CONTROL_PERIOD) > 1e-9:
+        raise ValueError(
+            f"the MJCF timestep {timestep} s does not divide the {CONTROL_PERIOD} s control period "
+            "(<option timestep> in mjcf/scene.xml)"
+        )
+    return substeps
 
 
 @dataclass
@@ -78,7 +93,8 @@ class TaskSimulation:
         model = build_model(task.objects, task.targets)
         self.model = model
         block_bodies = [model.joint(f"{o.name}/joint").bodyid[0] for o in task.objects]
-        self.worlds = BatchedWorlds(model, num_worlds, EE_SITE, N_SUBSTEPS, num_threads, tracked_bodies=block_bodies)
+        substeps = control_substeps(model.opt.timestep)
+        self.worlds = BatchedWorlds(model, num_worlds, EE_SITE, substeps, num_threads, tracked_bodies=block_bodies)
         self.robot = Panda(model, gripper_action_scale)
         self.obj_qpos_adr = np.array([model.joint(f"{o.name}/joint").qposadr[0] for o in task.objects], dtype=int)
         self.obj_dof_adr = np.array([model.joint(f"{o.name}/joint").dofadr[0] for o in task.objects], dtype=int)

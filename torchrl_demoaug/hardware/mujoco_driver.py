@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from torchrl_demoaug.envs.core import N_SUBSTEPS, TaskSimulation
+from torchrl_demoaug.envs.core import CONTROL_PERIOD, TaskSimulation
 from torchrl_demoaug.hardware.robot_driver import RobotError, RobotState
 from torchrl_demoaug.perception.transforms import make_transform
 from torchrl_demoaug.robot import MAX_GRIPPER_WIDTH, Panda
@@ -27,7 +27,7 @@ class MujocoDriver:
         if sim.num_worlds != 1:
             raise ValueError(f"the sim driver drives one world, got {sim.num_worlds}")
         self.sim = sim
-        self.control_period = N_SUBSTEPS * sim.model.opt.timestep
+        self.control_period = CONTROL_PERIOD
         self.base_in_world = sim.worlds.datas[0].xpos[sim.model.body(ROBOT_PREFIX + "link0").id].copy()
         self._target = sim.worlds.site_pos[0].copy()
         self._gripper_target = float(sim.robot.gripper_width(sim.worlds.qpos)[0])
