@@ -5,7 +5,8 @@
     python scripts/bench_contact.py --attempts 128 --variants before after --demos push_pickup push_drag pick_and_place stack
     python scripts/bench_contact.py --oracle 200 --variants before after   # scripted-oracle success per variant
     python scripts/bench_contact.py --variants before after --pybullet panda-gym "panda-gym, MuJoCo before"
-    python scripts/bench_contact.py --variants after --substeps 20 16 12 10 --attempts 512 --demos push_drag stack --oracle 200
+    python scripts/bench_contact.py --variants after --substeps 20 16 12 10 8 --attempts 512 --oracle 200 \
+        --demos push_drag push_pickup pick_and_place stack   # the timestep table
 
 --pybullet runs the same follower in panda-gym's own PyBullet tasks (pip install -e .[bench]),
 fingers free as in the paper; "panda-gym, MuJoCo before" sets PyBullet's table and finger

@@ -375,16 +375,13 @@ def test_generated_successes_source(generated):
 
 
 # -- command line -------------------------------------------------------------------------------
-def test_cli_writes_buffer_and_preview(tmp_path, capsys):
-    import importlib.util
+def test_cli_writes_buffer_and_preview(tmp_path, capsys, load_script):
     from pathlib import Path
 
     from hydra import compose, initialize_config_dir
 
     root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location("augment_demo", root / "scripts" / "augment_demo.py")
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
+    script = load_script("augment_demo")
     overrides = ["task=push", "demo.name=push_pickup", "n_episodes=3", "num_worlds=4", f"out_dir={tmp_path}"]
     overrides += ["preview.paths=3", "preview.video_episodes=1", "preview.width=64", "preview.height=48"]
     with initialize_config_dir(config_dir=str(root / "conf"), version_base="1.3"):

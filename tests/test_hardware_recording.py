@@ -110,15 +110,10 @@ def test_the_collector_script_runs_episodes_on_the_mujoco_twin(tmp_path):
         assert (folder / "steps").is_dir() and (folder / "images").is_dir()
 
 
-def test_the_hardware_gripper_scale_follows_the_trained_run(tmp_path):
-    import importlib.util
-
+def test_the_hardware_gripper_scale_follows_the_trained_run(tmp_path, load_script):
     from omegaconf import OmegaConf
 
-    spec = importlib.util.spec_from_file_location("collect_hardware", REPO / "scripts" / "collect_hardware.py")
-    script = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = script  # its dataclasses look their module up there
-    spec.loader.exec_module(script)
+    script = load_script("collect_hardware")
     run = tmp_path / "run"
     run.mkdir()
     OmegaConf.save(OmegaConf.create({"env": {"task": "push", "gripper_action_scale": 0.3}}), run / "train_config.yaml")

@@ -122,12 +122,8 @@ def test_a_record_keeps_the_metadata_of_the_demo_buffer_its_run_read(tmp_path):
     assert refused.returncode != 0 and "whose demo_buffer.json is gone" in refused.stderr
 
 
-def test_the_legend_counts_one_seed_in_the_singular(tmp_path):
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("plot_script", ROOT / "scripts" / "plot.py")
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
+def test_the_legend_counts_one_seed_in_the_singular(tmp_path, load_script):
+    script = load_script("plot")
     write_run(tmp_path / "one" / "s0", "alone", [0.1, 0.2])
     write_run(tmp_path / "two" / "s0", "pair", [0.1, 0.2])
     write_run(tmp_path / "two" / "s1", "pair", [0.3, 0.4])

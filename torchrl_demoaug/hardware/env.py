@@ -43,7 +43,7 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.envs import EnvBase
 
-from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.envs.core import CONTROL_PERIOD, TaskSimulation
 from torchrl_demoaug.envs.layout import BLOCK_POSITION, OBJECT_OBS_DIM, pack_observation
 from torchrl_demoaug.envs.torchrl_env import PandaEnv
 from torchrl_demoaug.hardware.camera import CameraSource, Frame
@@ -80,7 +80,7 @@ def sim_start_ee_position(task: Task) -> np.ndarray:
 
 @dataclass(frozen=True)
 class HardwareEnvConfig:
-    control_period: float = 0.04  # seconds (25 Hz, as the sim)
+    control_period: float = CONTROL_PERIOD  # seconds (25 Hz, as the sim)
     gripper_action_scale: float = 1.0  # as the policy was trained with (its env.gripper_action_scale)
     max_episode_steps: int | None = None  # None: the task's
     base_in_world: tuple[float, float, float] = (-0.6, 0.0, 0.0)  # robot base origin in the sim world frame

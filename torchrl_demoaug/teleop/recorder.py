@@ -16,7 +16,7 @@ import numpy as np
 
 from torchrl_demoaug.demos.augment import TRACKING_GAINS, track
 from torchrl_demoaug.demos.format import REQUIRED_SEGMENTS, Demonstration
-from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.envs.core import CONTROL_PERIOD, TaskSimulation
 from torchrl_demoaug.envs.layout import ee_position_and_width
 from torchrl_demoaug.robot import ACTION_DIM
 from torchrl_demoaug.tasks import make_task
@@ -140,7 +140,7 @@ class DemoRecorder:
     @property
     def control_period(self) -> float:
         """Seconds of simulated time per tick."""
-        return self.sim.worlds.n_substeps * float(self.sim.model.opt.timestep)
+        return CONTROL_PERIOD
 
     def hello(self) -> dict:
         """What a viewer needs once: the geometry of the model (geometry.py) and the device calibration."""
