@@ -119,11 +119,13 @@ def main(cfg: DictConfig) -> float:
         actor=agent.actor,
         dims={"obs": obs_dim, "goal": goal_dim, "action": env.action_spec.shape[-1]},
         config=OmegaConf.to_container(cfg),
+        random_envs={"eval": eval_env},  # its episodes' starts run on from epoch to epoch
     )
     start_epoch, env_steps, wall_clock, run_id = 0, 0, 0.0, None
     checkpoint = find_checkpoint(run_dir) if resuming else None
     if checkpoint is not None:
-        counters = training_state.restore(load_checkpoint(checkpoint, buffer))
+        saved_state = load_checkpoint(checkpoint, buffer)
+        counters = training_state.restore(saved_state)
         start_epoch, env_steps, wall_clock = counters["epoch"] + 1, counters["env_steps"], counters["wall_clock"]
         run_id = counters["run_id"]
         log.info("resuming %s at epoch %d", run_dir, start_epoch)
@@ -138,6 +140,7 @@ def main(cfg: DictConfig) -> float:
     collector = make_collector(cfg, env, agent.exploration_policy)
     if checkpoint is not None:
         collector.set_seed(counters["env_seed"])  # every worker's env and pre-play continue on fresh streams
+        training_state.restore_random_streams(saved_state)  # last: a resume then draws what the run would have
     batches = iter(collector)
     cycles = cfg.scale.cycles_per_epoch
     progress = tqdm(total=cfg.epochs * cycles, initial=start_epoch * cycles, desc="train", unit="cycle")

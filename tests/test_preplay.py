@@ -2,12 +2,11 @@ import numpy as np
 import pytest
 import torch
 from torchrl.collectors import Collector
-from torchrl.envs import TransformedEnv
 from torchrl.envs.utils import check_env_specs
 
 from torchrl_demoaug.demos.oculus import load_shipped
 from torchrl_demoaug.envs import PandaEnv
-from torchrl_demoaug.learner.preplay import PrePlay, ReverseCurriculum
+from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv, ReverseCurriculum
 
 POLICY_ACTION = 0.123
 
@@ -18,7 +17,7 @@ def _policy(td):
 
 def _preplay_env(task, demo, n=6, share=1.0, seed=0):
     env = PandaEnv(task, num_worlds=n, seed=seed)
-    return TransformedEnv(env, PrePlay(load_shipped(demo), n, env.task.max_episode_steps, share=share, seed=seed))
+    return PrePlayEnv(env, PrePlay(load_shipped(demo), n, env.task.max_episode_steps, share=share, seed=seed))
 
 
 @pytest.mark.parametrize("task,demo", [("push", "push_pickup"), ("pick_and_place", "pick_and_place"), ("stack", "stack")])
@@ -101,7 +100,7 @@ def _curriculum(monkeypatch, success_by_floor: dict, **kwargs):
 
     monkeypatch.setattr(preplay_module, "evaluate", evaluate)
     preplay = PrePlay(load_shipped("stack"), 8, 100, share=0.5, seed=0)
-    judge = TransformedEnv(PandaEnv("stack", num_worlds=2, seed=1), PrePlay(load_shipped("stack"), 2, 100, share=0.5))
+    judge = PrePlayEnv(PandaEnv("stack", num_worlds=2, seed=1), PrePlay(load_shipped("stack"), 2, 100, share=0.5))
     args = {"start": 0.8, "step": 0.1, "success": 0.5, **kwargs}
     curriculum = ReverseCurriculum(preplay, judge, **args)
     curriculum.ceilings = ceilings  # the judge's longest pre-play at each evaluation
@@ -139,6 +138,8 @@ def test_the_curriculum_floor_survives_a_resume(monkeypatch):
     restored, preplay, _ = _curriculum(monkeypatch, {})
     restored.load_state_dict(curriculum.state_dict())
     assert restored.floor == preplay.min_steps == 70
+    # The judge's pre-play draws were seeded from the OS: they agree only once restored.
+    assert restored.judge.random_state() == curriculum.judge.random_state()
 
 
 @pytest.mark.parametrize("bad", [{"start": 1.0}, {"step": 0.0}, {"success": 1.5}, {"band": 0.0}, {"band": 1.2}])

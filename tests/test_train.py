@@ -55,6 +55,8 @@ def test_multi_worker_collection_backends(tmp_path, backend):
 def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):
     run = tmp_path / "pnp"
     common = ["scale=tiny", "demo.n_episodes=4", "demo.num_worlds=8"]
+    uninterrupted = tmp_path / "pnp_uninterrupted"
+    train(tmp_path, "+exp=pick_and_place_human", *common, "epochs=2", f"hydra.run.dir={uninterrupted}")
     train(tmp_path, "+exp=pick_and_place_human", *common, "epochs=1", f"hydra.run.dir={run}")
     state = torch.load(run / "checkpoint" / "state.pt", weights_only=False)
     assert state["epoch"] == 0
@@ -73,6 +75,31 @@ def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):
     assert state["epoch"] == 1
     assert int(rows[1]["agent_episodes"]) == 2 * 2 * 4  # two epochs of 2 cycles x 4 worlds
     assert int(rows[1]["demo_episodes"]) == 4  # the demo storage came back from the checkpoint
+    # ... and the resumed run is the run it would have been: same episodes, noise, updates.
+    timings = {"wall_clock_s", "env_steps_per_s", "updates_per_s"}
+    assert [{k: v for k, v in r.items() if k not in timings} for r in rows] == [
+        {k: v for k, v in r.items() if k not in timings} for r in metrics(uninterrupted)
+    ]
+    expected = torch.load(uninterrupted / "checkpoint" / "state.pt", weights_only=False)["actor"]
+    assert all(torch.equal(value, state["actor"][name]) for name, value in expected.items())
+
+
+def test_a_checkpoint_continues_the_evaluation_envs_draws():
+    from torchrl_demoaug.envs import PandaEnv
+    from torchrl_demoaug.learner.checkpoint import TrainingState
+
+    def training_state(env):
+        return TrainingState({}, actor=torch.nn.Linear(1, 1), dims={}, config={}, random_envs={"eval": env})
+
+    running = PandaEnv("push", num_worlds=2, seed=3)
+    for _ in range(2):  # epochs of evaluation: its streams have moved on from the seed's
+        running.reset()
+    state = training_state(running).capture(epoch=1)
+    expected = running.reset()["desired_goal"]
+    assert not torch.equal(PandaEnv("push", num_worlds=2, seed=3).reset()["desired_goal"], expected)
+    resumed = PandaEnv("push", num_worlds=2, seed=3)
+    training_state(resumed).restore_random_streams(state)
+    assert torch.equal(resumed.reset()["desired_goal"], expected)
 
 
 @pytest.mark.parametrize(
@@ -212,7 +239,7 @@ def test_the_pre_play_curriculum_is_logged_and_resumed(tmp_path):
               "preplay.curriculum.success=0"]
     train(tmp_path, *common, "epochs=1", f"hydra.run.dir={run}")
     state = torch.load(run / "checkpoint" / "state.pt", weights_only=False)
-    assert state["preplay_curriculum"] == {"floor": 0}
+    assert state["preplay_curriculum"]["floor"] == 0
     train(tmp_path, f"resume={run}", "epochs=2")
     rows = metrics(run)
     assert [int(r["preplay_floor"]) for r in rows] == [0, 0]

@@ -129,6 +129,28 @@ class TaskSimulation:
             self.randomization_rngs = [np.random.default_rng(child.spawn(1)[0]) for child in children]
             self._sensing_rng = np.random.default_rng(root.spawn(1)[0])
 
+    def random_state(self) -> dict:
+        """Where every random stream stands (NumPy bit-generator states), for a checkpoint."""
+        state = {"worlds": [rng.bit_generator.state for rng in self.rngs]}
+        if self._randomized:
+            state["randomization"] = [rng.bit_generator.state for rng in self.randomization_rngs]
+            state["sensing"] = self._sensing_rng.bit_generator.state
+        return state
+
+    def load_random_state(self, state: dict) -> None:
+        """Continue every random stream from ``random_state()``'s ``state``."""
+        if len(state["worlds"]) != self.num_worlds or ("randomization" in state) != self._randomized:
+            raise ValueError(
+                f"random state of {len(state['worlds'])} worlds, {'' if 'randomization' in state else 'not '}randomised; "
+                f"this simulation has {self.num_worlds} worlds, {'' if self._randomized else 'not '}randomised"
+            )
+        for rng, saved in zip(self.rngs, state["worlds"]):
+            rng.bit_generator.state = saved
+        if self._randomized:
+            for rng, saved in zip(self.randomization_rngs, state["randomization"]):
+                rng.bit_generator.state = saved
+            self._sensing_rng.bit_generator.state = state["sensing"]
+
     # -- domain randomisation ---------------------------------------------------------
     def _setup_randomization(self) -> None:
         r, model, n = self.randomization, self.model, self.num_worlds

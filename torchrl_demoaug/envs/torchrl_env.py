@@ -105,6 +105,13 @@ class PandaEnv(EnvBase):
         self.sim.seed(seed)
         return seed
 
+    def random_state(self) -> dict:
+        """Where the worlds' random streams stand (``load_random_state`` continues them): for a checkpoint."""
+        return self.sim.random_state()
+
+    def load_random_state(self, state: dict) -> None:
+        self.sim.load_random_state(state)
+
     # -- helpers ------------------------------------------------------------------------
     def _flag(self, values: np.ndarray) -> torch.Tensor:
         return torch.as_tensor(values, device=self.device).reshape(*self.batch_size, 1)

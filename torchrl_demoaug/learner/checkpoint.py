@@ -60,35 +60,52 @@ class TrainingState:
     run needs (loss with its networks and targets, normaliser, optimiser, the
     generated-successes augmenter, ...), under the name it is stored as. Also
     the process-global random streams (torchrl's ``GlobalRNGState``: Python,
-    NumPy, torch CPU and, when in use, CUDA), the run's counters, and what a
+    NumPy, torch CPU and, when in use, CUDA), those of ``random_envs`` (envs
+    with ``random_state``/``load_random_state`` whose streams run on from epoch
+    to epoch, as the evaluation env's), the run's counters, and what a
     policy needs to be rebuilt without the run (``actor``, ``dims``, ``config``).
     """
 
-    def __init__(self, parts: dict, actor, dims: dict, config: dict):
+    def __init__(self, parts: dict, actor, dims: dict, config: dict, random_envs: dict | None = None):
         self.parts = {name: part for name, part in parts.items() if part is not None}
         self.actor, self.dims, self.config = actor, dims, config
         self.rng = GlobalRNGState()
+        self.random_envs = random_envs or {}
 
     def capture(self, **counters) -> dict:
         return {
             **counters,
             **{name: part.state_dict() for name, part in self.parts.items()},
             "rng": self.rng.state_dict(),
+            "env_streams": {name: env.random_state() for name, env in self.random_envs.items()},
             "actor": self.actor.state_dict(),
             "dims": self.dims,
             "config": self.config,
         }
 
     def restore(self, state: dict) -> dict:
-        """Load every part and the random streams (last); returns the counters."""
+        """Load every part; returns the counters. The random streams come back with ``restore_random_streams``."""
         missing = [name for name in self.parts if name not in state]
         if missing:
             raise KeyError(f"the checkpoint holds no state for {', '.join(missing)}: was it written by another kind of run?")
         for name, part in self.parts.items():
             part.load_state_dict(state[name])
-        self.rng.load_state_dict(state["rng"])
-        known = {*self.parts, "rng", "actor", "dims", "config"}
+        known = {*self.parts, "rng", "env_streams", "actor", "dims", "config"}
         return {key: value for key, value in state.items() if key not in known}
+
+    def restore_random_streams(self, state: dict) -> None:
+        """Put the global and the envs' random streams back where the checkpoint left them.
+
+        Call it last, after everything a resume builds: building a collector
+        draws from torch's stream (torchrl runs the policy once), so streams
+        restored before it would make a resumed run draw other noise than the
+        uninterrupted one.
+        """
+        self.rng.load_state_dict(state["rng"])
+        saved = state.get("env_streams", {})  # absent from checkpoints written before they were kept
+        for name, env in self.random_envs.items():
+            if name in saved:
+                env.load_random_state(saved[name])
 
 
 def save_checkpoint(run_dir: Path, state: dict, replay_buffer) -> Path:

@@ -65,6 +65,12 @@ class PrePlay(Transform):
         self.rng = self._stream(seed)
         self.follower.noise.reset(rng=self.rng)
 
+    def random_state(self) -> dict:
+        return self.rng.bit_generator.state
+
+    def load_random_state(self, state: dict) -> None:
+        self.rng.bit_generator.state = state  # in place: the follower's noise draws from this Generator too
+
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
         n = len(self.elapsed)
         mask = None
@@ -159,10 +165,13 @@ class ReverseCurriculum:
         return success
 
     def state_dict(self) -> dict:
-        return {"floor": self.floor}
+        # The judge's streams run on from epoch to epoch: a resume continues them.
+        return {"floor": self.floor, "judge_streams": self.judge.random_state()}
 
     def load_state_dict(self, state: dict) -> None:
         self.preplay.min_steps = state["floor"]
+        if "judge_streams" in state:  # absent from checkpoints written before they were kept
+            self.judge.load_random_state(state["judge_streams"])
 
     def close(self) -> None:
         self.judge.close()
@@ -182,3 +191,11 @@ class PrePlayEnv(TransformedEnv):
     def set_seed(self, seed: int | None = None, static_seed: bool = False) -> int | None:
         self.transform.seed(seed)
         return super().set_seed(seed, static_seed=static_seed)
+
+    def random_state(self) -> dict:
+        """The base env's streams and pre-play's (``load_random_state`` continues them): for a checkpoint."""
+        return {"env": self.base_env.random_state(), "preplay": self.transform.random_state()}
+
+    def load_random_state(self, state: dict) -> None:
+        self.base_env.load_random_state(state["env"])
+        self.transform.load_random_state(state["preplay"])
