@@ -84,22 +84,32 @@ def test_resume_continues_without_lost_or_duplicated_epochs(tmp_path):
     assert all(torch.equal(value, state["actor"][name]) for name, value in expected.items())
 
 
-def test_a_checkpoint_continues_the_evaluation_envs_draws():
+@pytest.mark.parametrize("randomization", ["none", "light"])
+def test_a_checkpoint_continues_the_evaluation_envs_draws(randomization):
     from torchrl_demoaug.envs import PandaEnv
     from torchrl_demoaug.learner.checkpoint import TrainingState
 
     def training_state(env):
         return TrainingState({}, actor=torch.nn.Linear(1, 1), dims={}, config={}, random_envs={"eval": env})
 
-    running = PandaEnv("push", num_worlds=2, seed=3)
+    def make_env():
+        return PandaEnv("push", num_worlds=2, seed=3, randomization=randomization)
+
+    def first_step(env):  # the episode's goals, and its sensed (under "light": noisy) observation
+        td = env.reset()
+        return torch.cat([td["desired_goal"], td["observation"]], -1)
+
+    running = make_env()
     for _ in range(2):  # epochs of evaluation: its streams have moved on from the seed's
         running.reset()
     state = training_state(running).capture(epoch=1)
-    expected = running.reset()["desired_goal"]
-    assert not torch.equal(PandaEnv("push", num_worlds=2, seed=3).reset()["desired_goal"], expected)
-    resumed = PandaEnv("push", num_worlds=2, seed=3)
+    expected = first_step(running)
+    assert not torch.equal(first_step(make_env()), expected)
+    resumed = make_env()
     training_state(resumed).restore_random_streams(state)
-    assert torch.equal(resumed.reset()["desired_goal"], expected)
+    assert torch.equal(first_step(resumed), expected)
+    with pytest.raises(ValueError, match="this simulation has 3 worlds"):
+        PandaEnv("push", num_worlds=3, seed=3, randomization=randomization).load_random_state(state["env_streams"]["eval"])
 
 
 @pytest.mark.parametrize(
