@@ -147,6 +147,15 @@ def draw_mean_and_band(ax, x, mean, std, label: str, line: str = "-", color=None
     ax.fill_between(x, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), color=drawn.get_color(), alpha=alpha)
 
 
+CURVE_COLORS = plt.get_cmap("tab10").colors
+CURVE_LINES = ("-", "-.", ":")  # "--" is the reference's
+
+
+def curve_style(index: int) -> tuple[str, tuple]:
+    """(line, colour) of the index-th curve: the ten colours, then again with another line, so no two curves look alike."""
+    return CURVE_LINES[index // len(CURVE_COLORS) % len(CURVE_LINES)], CURVE_COLORS[index % len(CURVE_COLORS)]
+
+
 def seed_count(n: int) -> str:
     return f"{n} seed" if n == 1 else f"{n} seeds"
 
@@ -155,12 +164,13 @@ def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, re
     """Draw the curves, save them to `out`, and return the figure."""
     fig, ax = plt.subplots(figsize=(6, 4))
     x_end = 0.0
-    for name, seeds in sorted(runs.items()):
+    for index, (name, seeds) in enumerate(sorted(runs.items())):
         n = min(len(s["epoch"]) for s in seeds)
         x = np.mean([s[x_key][:n] for s in seeds], axis=0)
         x_end = max(x_end, x[-1])
         success = np.stack([s[y_key][:n] for s in seeds])
-        draw_mean_and_band(ax, x, success.mean(0), success.std(0), f"{name} ({seed_count(len(seeds))})")
+        draw_mean_and_band(ax, x, success.mean(0), success.std(0), f"{name} ({seed_count(len(seeds))})",
+                           *curve_style(index))
     if reference is not None:
         # Up to the first reference point past the runs' end, so the line reaches the edge.
         n = int(np.searchsorted(reference[x_key], x_end)) + 1

@@ -130,3 +130,12 @@ def test_the_legend_counts_one_seed_in_the_singular(tmp_path, load_script):
     figure = script.plot(script.load_runs([tmp_path]), "epoch", "eval_success", tmp_path / "c.png", "")
     labels = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
     assert labels == ["alone (1 seed)", "pair (2 seeds)"]
+
+
+def test_no_two_curves_look_alike_past_ten(tmp_path, load_script):
+    script = load_script("plot")
+    for k in range(12):  # the stack figure's twelve experiments; the colour cycle has ten
+        write_run(tmp_path / f"arm{k}" / "s0", f"arm{k:02d}", [0.1, 0.2])
+    figure = script.plot(script.load_runs([tmp_path]), "epoch", "eval_success", tmp_path / "c.png", "")
+    styles = {(line.get_linestyle(), line.get_color()) for line in figure.axes[0].get_lines()}
+    assert len(styles) == 12
