@@ -136,9 +136,10 @@ def test_a_world_reset_mid_episode_does_not_misalign_the_next_batch(monkeypatch)
     collector.shutdown()
 
 
-def test_generated_successes_resume_with_their_sources_and_streams():
+@pytest.mark.parametrize("randomization", ["none", "light"])
+def test_generated_successes_resume_with_their_sources_and_streams(randomization):
     def make():
-        sim = TaskSimulation(make_task("pick_and_place"), num_worlds=8, seed=0)
+        sim = TaskSimulation(make_task("pick_and_place"), num_worlds=8, seed=0, randomization=randomization)
         return GeneratedSuccesses(sim, seed=1)
 
     source = make()
@@ -151,6 +152,21 @@ def test_generated_successes_resume_with_their_sources_and_streams():
     a, b = source.generate(4), restored.generate(4)
     assert torch.equal(a["action"], b["action"]) and torch.equal(a["observation"], b["observation"])
     assert restored.attempts == source.attempts
+
+
+def test_generated_successes_load_a_checkpoint_that_kept_only_the_world_streams():
+    def make():
+        return GeneratedSuccesses(TaskSimulation(make_task("pick_and_place"), num_worlds=8, seed=0), seed=1)
+
+    source = make()
+    follower = DemoAugmenter(source.sim, load_shipped("pick_and_place"), seed=0)
+    episodes, success = follower.run_batch()
+    source.add_episodes(episodes[torch.from_numpy(success)])
+    legacy = source.state_dict()
+    legacy["sim_rngs"] = legacy.pop("sim_streams")["worlds"]  # the layout written before the change
+    restored = make()
+    restored.load_state_dict(legacy)
+    assert torch.equal(source.generate(4)["action"], restored.generate(4)["action"])
 
 
 def test_the_configured_tracking_gain_drives_every_follower_of_a_run(monkeypatch):

@@ -60,7 +60,7 @@ class GeneratedSuccesses:
         return {
             "sources": list(self.sources),
             "rng": self.rng.bit_generator.state,
-            "sim_rngs": [r.bit_generator.state for r in self.sim.rngs],
+            "sim_streams": self.sim.random_state(),
             "attempts": self.attempts,
             "successes": self.successes,
         }
@@ -68,8 +68,11 @@ class GeneratedSuccesses:
     def load_state_dict(self, state: dict) -> None:
         self.sources = deque(state["sources"], maxlen=self.sources.maxlen)
         self.rng.bit_generator.state = state["rng"]
-        for rng, saved in zip(self.sim.rngs, state["sim_rngs"], strict=True):
-            rng.bit_generator.state = saved
+        if "sim_streams" in state:
+            self.sim.load_random_state(state["sim_streams"])
+        else:  # a checkpoint from before the sim saved all its streams holds only the world streams
+            for rng, saved in zip(self.sim.rngs, state["sim_rngs"], strict=True):
+                rng.bit_generator.state = saved
         self.attempts, self.successes = state["attempts"], state["successes"]
 
     def generate(self, n_success: int, max_attempts: int | None = None) -> TensorDict | None:
