@@ -136,18 +136,22 @@ def test_a_world_reset_mid_episode_does_not_misalign_the_next_batch(monkeypatch)
     collector.shutdown()
 
 
+def _generated_successes(randomization: str = "none") -> GeneratedSuccesses:
+    sim = TaskSimulation(make_task("pick_and_place"), num_worlds=8, seed=0, randomization=randomization)
+    return GeneratedSuccesses(sim, seed=1)
+
+
+def _offer_follower_successes(source: GeneratedSuccesses) -> int:
+    episodes, success = DemoAugmenter(source.sim, load_shipped("pick_and_place"), seed=0).run_batch()
+    return source.add_episodes(episodes[torch.from_numpy(success)])
+
+
 @pytest.mark.parametrize("randomization", ["none", "light"])
 def test_generated_successes_resume_with_their_sources_and_streams(randomization):
-    def make():
-        sim = TaskSimulation(make_task("pick_and_place"), num_worlds=8, seed=0, randomization=randomization)
-        return GeneratedSuccesses(sim, seed=1)
-
-    source = make()
-    follower = DemoAugmenter(source.sim, load_shipped("pick_and_place"), seed=0)
-    episodes, success = follower.run_batch()
-    assert source.add_episodes(episodes[torch.from_numpy(success)]) > 0
+    source = _generated_successes(randomization)
+    assert _offer_follower_successes(source) > 0
     source.generate(2)
-    restored = make()
+    restored = _generated_successes(randomization)
     restored.load_state_dict(source.state_dict())
     a, b = source.generate(4), restored.generate(4)
     assert torch.equal(a["action"], b["action"]) and torch.equal(a["observation"], b["observation"])
@@ -155,16 +159,11 @@ def test_generated_successes_resume_with_their_sources_and_streams(randomization
 
 
 def test_generated_successes_load_a_checkpoint_that_kept_only_the_world_streams():
-    def make():
-        return GeneratedSuccesses(TaskSimulation(make_task("pick_and_place"), num_worlds=8, seed=0), seed=1)
-
-    source = make()
-    follower = DemoAugmenter(source.sim, load_shipped("pick_and_place"), seed=0)
-    episodes, success = follower.run_batch()
-    source.add_episodes(episodes[torch.from_numpy(success)])
+    source = _generated_successes()
+    _offer_follower_successes(source)
     legacy = source.state_dict()
     legacy["sim_rngs"] = legacy.pop("sim_streams")["worlds"]  # the layout written before the change
-    restored = make()
+    restored = _generated_successes()
     restored.load_state_dict(legacy)
     assert torch.equal(source.generate(4)["action"], restored.generate(4)["action"])
 
