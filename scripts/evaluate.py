@@ -28,12 +28,13 @@ how often its own training episodes can succeed. With ``--handover`` also by ste
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 from omegaconf import OmegaConf
 
 from torchrl_demoaug.learner.checkpoint import load_run_policy
-from torchrl_demoaug.learner.evaluation import evaluate_blocks, record_video
+from torchrl_demoaug.learner.evaluation import EVALUATION_FILE, evaluate_blocks, record_video
 from torchrl_demoaug.learner.factories import make_panda_env
 
 
@@ -43,6 +44,8 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=123)
     parser.add_argument("--video", type=Path, default=None, help="write an mp4 of one episode here")
+    parser.add_argument("--save", action="store_true",
+                        help="write the result to <run_dir>/evaluation.json (results.py files it with the record)")
     parser.add_argument("--perturb", nargs="+", default=None, metavar="SPEC",
                         help="robustness grid columns: presets (light, paper_hardware) or JSON mappings of ranges, "
                         "optionally named NAME=SPEC")
@@ -73,6 +76,12 @@ def main() -> None:
     if len(blocks) > 1:  # which part of a multi-block task fails
         names = ", ".join(f"{spec.name} {share:.3f}" for spec, share in zip(env.task.targets, blocks, strict=True))
         print(f"each block within {env.task.distance_threshold * 100:g} cm of its goal at the end: {names}")
+    if args.save:
+        result = {"episodes": args.episodes, "success": success, "seed": args.seed, "epoch": epoch,
+                  "blocks": {spec.name: share for spec, share in zip(env.task.targets, blocks, strict=True)}}
+        path = args.run_dir / EVALUATION_FILE
+        path.write_text(json.dumps(result, indent=2) + "\n")
+        print("saved:", path)
     if args.video:
         print("video:", record_video(make_panda_env(cfg, 1, args.seed), policy, args.video))
     env.close()

@@ -6,7 +6,8 @@ A record is ``results/<task>/<experiment>/seed<k>/`` with the run's
 ``metrics.csv``, its resolved ``train_config.yaml`` and its
 ``provenance.json`` (code, command, machine, time) and, for a run that
 read a demo buffer made beforehand (``demo.buffer``), that buffer's
-``demo_buffer.json`` (what it was augmented from, how, its success share);
+``demo_buffer.json`` (what it was augmented from, how, its success share) and,
+when ``scripts/evaluate.py --save`` scored its final policy, ``evaluation.json``;
 never its checkpoint, buffer or videos. A run that has not ended on its own (still running, or
 killed with the session) is filed with status "cut"; ``scripts/plot.py``
 leaves cut records out of figures and tables unless asked.
@@ -18,11 +19,14 @@ record of a different run at the same place is refused unless ``--replace``.
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import shutil
 from pathlib import Path
 
 from omegaconf import OmegaConf
+
+from torchrl_demoaug.learner.evaluation import EVALUATION_FILE
 
 RECORD_FILES = ("metrics.csv", "train_config.yaml")
 DEMO_BUFFER_FILE = "demo_buffer.json"  # torchrl_demoaug.demos.augment.save_demo_buffer's metadata
@@ -37,6 +41,20 @@ def demo_buffer_metadata(run_dir: Path) -> Path | None:
     if not metadata.is_file():
         raise SystemExit(f"{run_dir} read the demo buffer {buffer}, whose {DEMO_BUFFER_FILE} is gone: the record would not say what it learned from")
     return metadata
+
+
+def final_evaluation(run_dir: Path) -> Path | None:
+    """The run's ``evaluation.json`` (``evaluate.py --save``), if it scored the run's last epoch; a stale one is refused."""
+    path = run_dir / EVALUATION_FILE
+    if not path.is_file():
+        return None
+    with (run_dir / "metrics.csv").open() as f:
+        last_epoch = int(list(csv.DictReader(f))[-1]["epoch"])
+    scored = json.loads(path.read_text()).get("epoch")
+    if scored != last_epoch:
+        raise SystemExit(f"{path} scored the checkpoint of epoch {scored}, but the run's last epoch is {last_epoch}: "
+                         f"run scripts/evaluate.py {run_dir} --episodes 200 --save again")
+    return path
 
 
 def record_dir(run_dir: Path, into: Path) -> Path:
@@ -56,6 +74,7 @@ def file_record(run_dir: Path, into: Path, replace: bool = False) -> tuple[Path,
         raise SystemExit(f"{run_dir}: not a training run directory with provenance (missing {', '.join(missing)})")
     provenance = json.loads((run_dir / "provenance.json").read_text())
     demo_metadata = demo_buffer_metadata(run_dir)
+    evaluation = final_evaluation(run_dir)
     if provenance["status"] != "complete":
         provenance["status"] = "cut"
     target = record_dir(run_dir, into)
@@ -71,6 +90,8 @@ def file_record(run_dir: Path, into: Path, replace: bool = False) -> tuple[Path,
         shutil.copy2(run_dir / name, staging / name)
     if demo_metadata is not None:
         shutil.copy2(demo_metadata, staging / DEMO_BUFFER_FILE)
+    if evaluation is not None:
+        shutil.copy2(evaluation, staging / EVALUATION_FILE)
     (staging / "provenance.json").write_text(json.dumps(provenance, indent=2) + "\n")
     if target.exists():
         shutil.rmtree(target)

@@ -47,7 +47,7 @@ from torchrl_demoaug.learner.factories import (
     validate,
 )
 from torchrl_demoaug.learner.loss import moves_targets, update, updates_actor
-from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger, stop_rule_met
+from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger, run_summary, stop_rule_met
 from torchrl_demoaug.learner.provenance import RunProvenance, refuse_resume_under_other_physics
 from torchrl_demoaug.learner.replay import whole_episodes
 
@@ -87,6 +87,17 @@ def loss_means(losses: list) -> dict:
     return means
 
 
+def log_epoch_to_wandb(wandb_logger, row: dict, epoch: int, video: Path | None) -> None:
+    """The epoch's scalars and video as one wandb row whose step is the epoch: logged apart,
+    each call would advance wandb's step, and a video logged at an older step is dropped."""
+    payload = dict(row)
+    if video is not None:
+        import wandb
+
+        payload["policy_video"] = wandb.Video(str(video))
+    wandb_logger.log_metrics(payload, step=epoch)
+
+
 @hydra.main(config_path="../conf", config_name="train", version_base="1.3")
 def main(cfg: DictConfig) -> float:
     cfg, run_dir, resuming = run_config(cfg)
@@ -121,7 +132,7 @@ def main(cfg: DictConfig) -> float:
         config=OmegaConf.to_container(cfg),
         random_envs={"eval": eval_env},  # its episodes' starts run on from epoch to epoch
     )
-    start_epoch, env_steps, wall_clock, run_id = 0, 0, 0.0, None
+    start_epoch, env_steps, wall_clock, run_id, setup_s = 0, 0, 0.0, None, None
     checkpoint = find_checkpoint(run_dir) if resuming else None
     if checkpoint is not None:
         saved_state = load_checkpoint(checkpoint, buffer)
@@ -130,11 +141,13 @@ def main(cfg: DictConfig) -> float:
         run_id = counters["run_id"]
         log.info("resuming %s at epoch %d", run_dir, start_epoch)
     else:
+        setup_start = time.perf_counter()
         demos = initial_demo_episodes(cfg.demo, cfg.env, functools.partial(make_simulation, cfg), cfg.seed)
         if demos is not None:
             buffer.storage.add_demos(demos)
+        setup_s = time.perf_counter() - setup_start
 
-    provenance = RunProvenance(run_dir, cfg.device, resuming, torch_threads=update_threads)
+    provenance = RunProvenance(run_dir, cfg.device, resuming, torch_threads=update_threads, setup_s=setup_s)
     wandb_logger = make_wandb_logger(cfg.logger, run_dir, run_id)
     metrics = MetricsCSV(run_dir / "metrics.csv", resume_after_epoch=start_epoch - 1 if checkpoint else None)
     collector = make_collector(cfg, env, agent.exploration_policy)
@@ -204,15 +217,11 @@ def main(cfg: DictConfig) -> float:
             row["preplay_floor"] = curriculum.floor
         metrics.log(row)
         progress.set_postfix(epoch=epoch, eval=f"{eval_success:.2f}")
-        if wandb_logger is not None:
-            for key, value in row.items():
-                wandb_logger.log_scalar(key, value, step=epoch)
+        video = None
         if cfg.video_every and (epoch + 1) % cfg.video_every == 0:
             video = record_video(eval_env, agent.policy, run_dir / "videos" / f"epoch_{epoch:04d}.mp4", device=device)
-            if wandb_logger is not None:
-                import wandb
-
-                wandb_logger.experiment.log({"policy_video": wandb.Video(str(video))}, step=epoch)
+        if wandb_logger is not None:
+            log_epoch_to_wandb(wandb_logger, row, epoch, video)
         # The next epoch's episodes come from this seed: a resumed run collects fresh ones.
         env_seed = cfg.seed + 1000 * (epoch + 1)
         collector.set_seed(env_seed)
@@ -235,7 +244,8 @@ def main(cfg: DictConfig) -> float:
         curriculum.close()
     run_lock.close()
     final = metrics.rows[-1]["eval_success"] if metrics.rows else float("nan")
-    log.info("done: %s, final eval success %s", run_dir, final)
+    log.info("done: %s", run_dir)
+    log.info(run_summary(cfg.env.task, cfg.stop, metrics.rows, setup_s))
     return float(final)
 
 

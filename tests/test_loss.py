@@ -83,6 +83,26 @@ def test_q_filtered_cloning_pulls_the_actor_to_the_demo_actions_it_rates_higher(
     assert "bc_loss" not in update_losses(loss, batch)
 
 
+@pytest.mark.parametrize("q_filter", [True, False])
+def test_the_cloning_term_is_the_squared_action_error_over_the_demo_rows_the_filter_passes(q_filter):
+    _, agent, loss, _ = _learner("ddpg", f"algo.bc_q_filter={str(q_filter).lower()}")
+    loss.bc_weight = 1.0
+    batch = agent.normalizer(_buffer(demo_share=0.5, batch_size=256).sample())
+    demo = batch["from_demo"].reshape(-1)
+    rows = batch[demo]
+    with torch.no_grad():  # the same critic and actor by hand: Q of the demo action against Q of the policy's
+        demo_q = agent.critic(rows.clone())["state_action_value"].squeeze(-1)
+        policy_td = agent.actor(rows.clone())
+        policy_action = policy_td["action"].clone()
+        policy_q = agent.critic(policy_td)["state_action_value"].squeeze(-1)
+    passed = demo_q > policy_q if q_filter else torch.ones_like(demo_q, dtype=torch.bool)
+    assert 0 < int((demo_q > policy_q).sum()) < demo.sum()  # both kinds of row are in the batch
+    expected = ((policy_action - rows["action"]).pow(2).sum(-1) * passed).mean()
+    out = update_losses(loss, batch)
+    torch.testing.assert_close(out["bc_loss"], expected)
+    torch.testing.assert_close(out["bc_accepted"], passed.float().mean())
+
+
 @pytest.mark.parametrize("algo", ["ddpg", "td3", "sac"])
 def test_the_layer_normalised_critic_normalises_every_hidden_layer_and_trains(algo):
     cfg, agent, loss, optimizer = _learner(algo, "algo.critic_layer_norm=true")

@@ -139,3 +139,25 @@ def test_no_two_curves_look_alike_past_ten(tmp_path, load_script):
     figure = script.plot(script.load_runs([tmp_path]), "epoch", "eval_success", tmp_path / "c.png", "")
     styles = {(line.get_linestyle(), line.get_color()) for line in figure.axes[0].get_lines()}
     assert len(styles) == 12
+
+
+def test_a_record_keeps_the_final_policys_evaluation_only_if_it_scored_the_last_epoch(tmp_path):
+    import json
+
+    run = tmp_path / "runs" / "s0"
+    write_run(run, "push_quick", [0.5, 0.9, 0.95])
+    (run / "train_config.yaml").write_text("name: push_quick\nseed: 0\nenv: {task: push}\ndemo: {source: human}\n")
+    segment = {"started": "2026-12-16T10:00:00+00:00", "git_commit": "abc"}
+    (run / "provenance.json").write_text(json.dumps({"segments": [segment], "status": "complete"}))
+    evaluation = {"episodes": 200, "success": 0.955, "seed": 123, "epoch": 2, "blocks": {"object0": 0.955}}
+    (run / "evaluation.json").write_text(json.dumps(evaluation))
+    file_run = [sys.executable, str(ROOT / "scripts" / "results.py"), str(run), "--into", str(tmp_path / "results")]
+    subprocess.run(file_run, capture_output=True, text=True, check=True)
+    record = tmp_path / "results" / "push" / "push_quick" / "seed0"
+    assert json.loads((record / "evaluation.json").read_text()) == evaluation
+    # The run trained on after its evaluation: the record would claim a policy it no longer has.
+    write_run(tmp_path / "longer", "push_quick", [0.5, 0.9, 0.95, 0.9])
+    (run / "metrics.csv").write_text((tmp_path / "longer" / "metrics.csv").read_text())
+    refused = subprocess.run(file_run, capture_output=True, text=True, check=False)
+    assert refused.returncode != 0 and "scored the checkpoint of epoch 2, but the run's last epoch is 3" in refused.stderr
+    assert json.loads((record / "evaluation.json").read_text()) == evaluation  # the filed record is untouched

@@ -118,6 +118,7 @@ def test_a_checkpoint_continues_the_evaluation_envs_draws(randomization):
         (["+exp=push_baseline", "demo.share=1.5"], "must be in [0, 1]"),
         (["env=push", "demo=human", "demo.name=stack"], "is a 'stack' demonstration but the task is 'push'"),
         (["+exp=no_such_experiment"], "Could not find 'exp/no_such_experiment'"),
+        (["+exp=push_drag", "preplay=demo"], "demo 'push' is neither a shipped recording (push_pickup, push_drag"),
         (["env=push", "algo=td3", "algo.policy_delay=0"], "algo.policy_delay=0 must be an integer >= 1"),
         (["env=push", "algo=sac", "algo.action_l2=0.5"], "Could not override 'algo.action_l2'"),
         (["env=push", "algo=sac", "+algo.noise_sigma=0.1"], "algo=sac does not use algo.noise_sigma"),
@@ -230,6 +231,24 @@ def test_the_stop_rule_waits_for_consecutive_evaluations_or_the_budget():
     float32_share = "0.8999999761581421"
     assert "2 evaluations in a row" in stop_rule_met(stop, [{"eval_success": float32_share, "env_steps": 1}] * 2)
     assert stop_rule_met(stop, [{"eval_success": 0.875, "env_steps": 1}] * 2) is None
+
+
+def test_a_run_ends_with_one_line_saying_whether_it_solved_the_task():
+    from omegaconf import OmegaConf
+
+    from torchrl_demoaug.learner.metrics import run_summary
+
+    stop = OmegaConf.create({"success": 0.9, "consecutive": 2, "max_env_steps": None})
+    rows = [{"eval_success": s, "env_steps": 8000 * (k + 1), "wall_clock_s": 15.0 * (k + 1)}
+            for k, s in enumerate([0.5, 0.95, 0.9])]
+    assert run_summary("push", stop, rows, setup_s=30) == (
+        "push SOLVED: evaluation success 0.95, 0.90 in the last 2 epochs (bar 0.9), after 24,000 env steps "
+        "and 0.8 min of training (+0.5 min making the demo buffer)")
+    rows.append({"eval_success": "0.85", "env_steps": "32000", "wall_clock_s": "60.0"})  # as read back on resume
+    assert run_summary("push", stop, rows) == (
+        "push not solved: final evaluation success 0.85 (best 0.95), after 32,000 env steps and 1.0 min of training")
+    stop.success = None  # no bar: never called solved
+    assert run_summary("push", stop, rows[:3]).startswith("push not solved: final evaluation success 0.90")
 
 
 def test_a_run_directory_is_trained_into_by_one_process_at_a_time(tmp_path):

@@ -16,9 +16,11 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 from tensordict import TensorDict, TensorDictBase
+from tqdm import tqdm
 
 from torchrl_demoaug.demos import format as demo_format
 from torchrl_demoaug.demos.augment import (
@@ -41,7 +43,10 @@ log = logging.getLogger(__name__)
 
 def load_demonstration(name_or_path: str, task: str) -> demo_format.Demonstration:
     """A shipped recording by name (``push_pickup``, ``push_drag``, ``pick_and_place``, ``stack``) or a demo file."""
-    demo = load_shipped(name_or_path) if name_or_path in SHIPPED_DEMOS else demo_format.load(name_or_path)
+    if name_or_path not in SHIPPED_DEMOS and not Path(name_or_path).expanduser().is_file():
+        raise ValueError(f"demo {name_or_path!r} is neither a shipped recording ({', '.join(SHIPPED_DEMOS)}) "
+                         f"nor a demo file")
+    demo = load_shipped(name_or_path) if name_or_path in SHIPPED_DEMOS else demo_format.load(Path(name_or_path).expanduser())
     if demo.task != task:
         raise ValueError(
             f"demo {name_or_path!r} is a {demo.task!r} demonstration but the task is {task!r}: "
@@ -63,7 +68,9 @@ def tracking_gains_of(cfg):
 def _augment(demo, make_sim: MakeSimulation, cfg, seed: int) -> TensorDict:
     sim = make_sim(cfg.num_worlds, seed)
     augmenter = DemoAugmenter(sim, demo, NoiseRanges.from_config(cfg.noise), seed=seed, gains=tracking_gains_of(cfg))
-    episodes = augmenter.collect(cfg.n_episodes)
+    # A bar: a paper-sized buffer is minutes of physics before the first training step.
+    with tqdm(total=cfg.n_episodes, unit="episode", desc="augmenting the demo") as bar:
+        episodes = augmenter.collect(cfg.n_episodes, progress=bar.update)
     log.info("augmented %d demo episodes: %d of %d attempts succeeded", len(episodes), augmenter.successes, augmenter.attempts)
     sim.close()
     return episodes

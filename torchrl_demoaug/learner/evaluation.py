@@ -10,6 +10,8 @@ import numpy as np
 import torch
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
+EVALUATION_FILE = "evaluation.json"  # a run's final policy scored by scripts/evaluate.py --save, filed with its record
+
 
 @torch.no_grad()
 def _rollout(env, policy, exploration=None):

@@ -26,7 +26,7 @@ from torchrl_demoaug.tasks import TASKS, Task, make_task
 # of a key an algorithm does not read is refused instead of silently ignored.
 SHARED_ALGO_KEYS = {"name", "gamma", "lr_actor", "lr_critic", "tau", "target_update_every", "hidden", "critic_layer_norm", "norm_eps", "norm_clip"}
 ALGO_KEYS = {
-    "ddpg": {"action_l2", "clip_target", "noise_sigma", "random_action_share", "bc_weight"},
+    "ddpg": {"action_l2", "clip_target", "noise_sigma", "random_action_share", "bc_weight", "bc_q_filter"},
     "td3": {"policy_noise", "noise_clip", "policy_delay", "noise_sigma", "random_action_share"},
     "sac": {"alpha_init", "lr_alpha"},
 }
@@ -173,7 +173,8 @@ def make_loss(cfg: DictConfig, agent: Agent, env: EnvBase):
     algo = cfg.algo
     if algo.name == "ddpg":
         loss = DDPGHERLoss(agent.actor, agent.critic, gamma=algo.gamma, action_l2=algo.action_l2,
-                           clip_target=algo.clip_target, bc_weight=algo.bc_weight)
+                           clip_target=algo.clip_target, bc_weight=algo.bc_weight,
+                           bc_q_filter=algo.get("bc_q_filter", True))
         actor_params, critic_params = loss.actor_network_params, loss.value_network_params
     elif algo.name == "td3":
         loss = TD3Loss(agent.actor, agent.critic, action_spec=env.full_action_spec_unbatched["action"],
@@ -241,7 +242,9 @@ def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:
     total = cfg.epochs * cfg.scale.cycles_per_epoch * frames
     # Every batch starts from a reset of every world: a world whose physics had to be
     # reset mid-episode would otherwise stay out of step with the batch's rows.
-    devices = {"policy_device": cfg.device, "env_device": "cpu", "storing_device": "cpu", "reset_at_each_iter": True}
+    # No transforms added for the policy: it reads no "is_init" (torchrl 0.15 would warn, 0.16 add an InitTracker).
+    devices = {"policy_device": cfg.device, "env_device": "cpu", "storing_device": "cpu", "reset_at_each_iter": True,
+               "auto_register_policy_transforms": False}
     backend, workers = cfg.collector.backend, cfg.collector.workers
     if backend == "direct":
         return Collector(env, policy, frames_per_batch=frames, total_frames=total, **devices)

@@ -28,16 +28,19 @@ class DDPGHERLoss(DDPGLoss):
     on demo rows (``from_demo``) where the critic rates the demo action above the
     policy's, ``bc_weight * |pi(s) - a_demo|^2`` (summed over action dimensions,
     averaged over the demo rows); the demonstration then teaches the actor directly,
-    not only through the critic."""
+    not only through the critic. ``bc_q_filter=False`` clones every demo row (TD3+BC's
+    term, Fujimoto and Gu 2021): the actor climbs the critic, so the filter passes few
+    rows while the critic is young, which is when cloning helps most."""
 
     def __init__(self, actor_network, value_network, *, gamma: float = 0.98, action_l2: float = 1.0,
-                 clip_target: bool = True, bc_weight: float = 0.0):
+                 clip_target: bool = True, bc_weight: float = 0.0, bc_q_filter: bool = True):
         super().__init__(actor_network, value_network, delay_actor=True, delay_value=True)
         if bc_weight < 0:
             raise ValueError(f"algo.bc_weight must be >= 0, got {bc_weight}")
         self.action_l2 = action_l2
         self.clip_target = clip_target
         self.bc_weight = bc_weight
+        self.bc_q_filter = bc_q_filter
         self.make_value_estimator(ValueEstimators.TD0, gamma=gamma)
 
     def make_value_estimator(self, value_type: ValueEstimators = None, **hyperparams):
@@ -77,7 +80,7 @@ class DDPGHERLoss(DDPGLoss):
         td = demo_rows.select(*self.value_network.in_keys, strict=False).detach()
         with self._cached_detached_value_params.to_module(self.value_network, preserve_module_state=False):
             demo_q = self.value_network(td).get(self.tensor_keys.state_action_value).squeeze(-1)
-        better = (demo_q > policy_q).detach()
+        better = (demo_q > policy_q).detach() if self.bc_q_filter else torch.ones_like(policy_q, dtype=torch.bool)
         demo_action = demo_rows.get(self.actor_network.out_keys[0])
         bc = ((policy_action - demo_action).pow(2).sum(-1) * better).mean()
         return bc, better.float().mean()

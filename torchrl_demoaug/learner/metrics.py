@@ -71,3 +71,22 @@ def stop_rule_met(stop, rows: list[dict]) -> str | None:
     if stop.success is not None and len(recent) == stop.consecutive and min(recent) >= stop.success - SHARE_TOLERANCE:
         return f"eval success >= {stop.success} on {stop.consecutive} evaluations in a row"
     return None
+
+
+
+def run_summary(task: str, stop, rows: list[dict], setup_s: float | None = None) -> str:
+    """The one line a run ends with: solved (its success stop rule met on its last evaluations) or
+    not, after how many env steps and minutes; ``setup_s``: the seconds spent before the first
+    epoch (the demo buffer's augmentation), told beside the training's."""
+    if not rows:
+        return f"{task}: no epoch trained"
+    last, best = rows[-1], max(float(row["eval_success"]) for row in rows)
+    minutes = float(last["wall_clock_s"]) / 60
+    cost = f"{int(float(last['env_steps'])):,} env steps and {minutes:.1f} min of training"
+    if setup_s:
+        cost += f" (+{setup_s / 60:.1f} min making the demo buffer)"
+    recent = [float(row["eval_success"]) for row in rows[-stop.consecutive:]]
+    if stop.success is not None and len(recent) == stop.consecutive and min(recent) >= stop.success - SHARE_TOLERANCE:
+        return (f"{task} SOLVED: evaluation success {', '.join(f'{s:.2f}' for s in recent)} in the last "
+                f"{stop.consecutive} epochs (bar {stop.success:g}), after {cost}")
+    return f"{task} not solved: final evaluation success {float(last['eval_success']):.2f} (best {best:.2f}), after {cost}"

@@ -66,9 +66,10 @@ def refuse_resume_under_other_physics(run_dir: Path) -> None:
 
 
 class RunProvenance:
-    def __init__(self, run_dir: Path, device: str, resuming: bool, torch_threads: int):
+    def __init__(self, run_dir: Path, device: str, resuming: bool, torch_threads: int, setup_s: float | None = None):
         """``torch_threads``: the intra-op threads the updates run on (train.py collects on one and
-        sets the updates' count per phase, so the process's count at any one moment would not tell)."""
+        sets the updates' count per phase, so the process's count at any one moment would not tell).
+        ``setup_s``: the seconds this stretch spent before its first epoch (making the demo buffer)."""
         self.path = Path(run_dir) / FILE
         if resuming and self.path.is_file():
             self.record = json.loads(self.path.read_text())
@@ -90,6 +91,11 @@ class RunProvenance:
                     "tensordict": tensordict.__version__,
                     "mujoco": mujoco.__version__,
                 },
+                # Whether the run had the machine to itself: the 1-minute load average (about the
+                # run's own threads when alone) when it started and the highest seen at an epoch's end.
+                "load_average_at_start": round(os.getloadavg()[0], 2),
+                "max_load_average": None,
+                "setup_s": None if setup_s is None else round(setup_s, 1),
                 "started": _now(),
                 "ended": None,
                 "first_epoch": None,
@@ -103,6 +109,8 @@ class RunProvenance:
         if segment["first_epoch"] is None:
             segment["first_epoch"] = epoch
         segment["last_epoch"] = epoch
+        load = round(os.getloadavg()[0], 2)
+        segment["max_load_average"] = max(segment.get("max_load_average") or 0.0, load)
         segment["ended"] = _now()
         self._write()
 
