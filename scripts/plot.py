@@ -8,7 +8,8 @@ directory, or its record under results/; records filed as "cut" by
 scripts/results.py are left out unless ``--include-cut``). Also prints, per
 experiment, the first epoch at which the mean evaluation success reaches
 the threshold, with the env steps and wall clock it took, and per seed when
-it first reached each of ``--per-seed`` thresholds.
+it first reached each of ``--per-seed`` thresholds, and, for records whose final
+policy was scored (``evaluate.py --save``), that score beside the run's cost.
 
 ``--reference CSV`` adds another code's curve (an ``epoch`` column and one
 column of success per seed, as in docs/reference/), on the episode or
@@ -63,6 +64,7 @@ def load_runs(roots: list[Path], include_cut: bool = False) -> dict[str, list[di
                 for key in SHARE_COLUMNS:
                     # Older runs logged float32 means (36 of 40 as 0.89999998): read them as the shares they are.
                     columns[key] = np.round(columns[key], 6)
+                columns["record"] = path.parent  # where final_policies reads evaluation.json and provenance.json
                 runs[experiment_name(cfg)].append(columns)
     if not runs:
         raise SystemExit(f"no metrics.csv under {', '.join(map(str, roots))}")
@@ -107,6 +109,31 @@ def per_seed_thresholds(runs, thresholds: list[float]) -> list[str]:
                 ]
             lines.append(f"| {name} | {threshold:.2f} | {len(hits)} of {len(seeds)} | {' | '.join(cells)} |")
     return lines
+
+
+def final_policies(runs) -> list[str]:
+    """Per seed whose record holds ``evaluation.json`` (``evaluate.py --save``): how its run ended,
+    its cost (env steps; minutes of training and of making the demo buffer, and the machine's
+    highest load while it trained: about the run's own threads when it was alone) and its final
+    policy's success over the evaluation's episodes."""
+    lines = ["| experiment | seed | env steps | training (min) | demo buffer (min) | max load | final policy: success (episodes) | ended |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name, seeds in sorted(runs.items()):
+        for columns in seeds:
+            record = columns["record"]
+            if not (record / "evaluation.json").is_file():
+                continue
+            evaluation = json.loads((record / "evaluation.json").read_text())
+            provenance = json.loads((record / "provenance.json").read_text())
+            first, *_ = provenance["segments"]
+            setup = f"{first['setup_s'] / 60:.1f}" if first.get("setup_s") is not None else "-"
+            loads = [segment.get("max_load_average") for segment in provenance["segments"]]
+            load = f"{max(loads):.1f}" if None not in loads else "-"
+            seed = OmegaConf.load(record / "train_config.yaml").seed
+            lines.append(f"| {name} | {seed} | {int(columns['env_steps'][-1]):,} | {columns['wall_clock_s'][-1] / 60:.1f} "
+                         f"| {setup} | {load} | {evaluation['success']:.3f} ({evaluation['episodes']}) "
+                         f"| {provenance.get('stop_reason') or provenance['status']} |")
+    return lines if len(lines) > 2 else []
 
 
 EPISODE_STEPS = 50  # push and pick-and-place, in both codes
@@ -160,7 +187,8 @@ def seed_count(n: int) -> str:
     return f"{n} seed" if n == 1 else f"{n} seeds"
 
 
-def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, reference_label: str = ""):
+def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, reference_label: str = "",
+         log_x: bool = False):
     """Draw the curves, save them to `out`, and return the figure."""
     fig, ax = plt.subplots(figsize=(6, 4))
     x_end = 0.0
@@ -177,6 +205,8 @@ def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, re
         draw_mean_and_band(ax, reference[x_key][:n], reference["mean"][:n], reference["std"][:n],
                            f"{reference_label} ({seed_count(reference['seeds'])})", line="--", color="k", alpha=0.1)
         ax.set_xlim(right=x_end)
+    if log_x:
+        ax.set_xscale("log")
     ax.set_xlabel(X_LABELS[x_key])
     ax.set_ylabel(Y_LABELS[y_key])
     ax.set_ylim(-0.02, 1.02)
@@ -206,6 +236,7 @@ def main() -> None:
     parser.add_argument("--per-seed", type=float, nargs="*", default=[0.5, 0.8], metavar="T",
                         help="thresholds for the per-seed table")
     parser.add_argument("--include-cut", action="store_true", help="also draw records filed as cut")
+    parser.add_argument("--log-x", action="store_true", help="a logarithmic x axis (runs whose budgets differ tenfold)")
     args = parser.parse_args()
     reference = None
     if args.reference is not None:
@@ -218,11 +249,15 @@ def main() -> None:
             parser.error(f"--reference {args.reference}: no such file")
         reference = load_reference(args.reference, args.reference_episodes_per_epoch)
     runs = load_runs(args.roots, args.include_cut)
-    plot(runs, args.x_key, args.y_key, args.out, args.title, reference, args.reference_label)
+    plot(runs, args.x_key, args.y_key, args.out, args.title, reference, args.reference_label, args.log_x)
     print("\n".join(summarize(runs, args.threshold)))
     if args.per_seed:
         print()
         print("\n".join(per_seed_thresholds(runs, args.per_seed)))
+    finals = final_policies(runs)
+    if finals:
+        print()
+        print("\n".join(finals))
     if reference is not None:
         print(f"\n{args.reference_label}: seed mean first >= {args.threshold:.0%} after "
               f"{first_reaching(reference, args.threshold)}")

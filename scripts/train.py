@@ -243,6 +243,8 @@ def main(cfg: DictConfig) -> float:
     if curriculum is not None:
         curriculum.close()
     run_lock.close()
+    if wandb_logger is not None:
+        wandb_logger.experiment.finish()  # its sync hints now, so that the run's last line is the summary
     final = metrics.rows[-1]["eval_success"] if metrics.rows else float("nan")
     log.info("done: %s", run_dir)
     log.info(run_summary(cfg.env.task, cfg.stop, metrics.rows, setup_s))

@@ -155,6 +155,8 @@ def test_a_record_keeps_the_final_policys_evaluation_only_if_it_scored_the_last_
     subprocess.run(file_run, capture_output=True, text=True, check=True)
     record = tmp_path / "results" / "push" / "push_quick" / "seed0"
     assert json.loads((record / "evaluation.json").read_text()) == evaluation
+    out = run_plot(str(tmp_path / "results"), "--out", str(tmp_path / "curves.png"), "--log-x", "--x", "env_steps").stdout
+    assert "| push_quick | 0 | 24,000 | 0.5 | - | - | 0.955 (200) | complete |" in out
     # The run trained on after its evaluation: the record would claim a policy it no longer has.
     write_run(tmp_path / "longer", "push_quick", [0.5, 0.9, 0.95, 0.9])
     (run / "metrics.csv").write_text((tmp_path / "longer" / "metrics.csv").read_text())

@@ -19,6 +19,8 @@ demo:
 buffer:
   max_demo_episodes: 1000
 stop:
-  success: 0.9
-  consecutive: 3
+  # Two 100-episode evaluations in a row at >= 0.92: a policy that succeeds in 0.88 of its
+  # episodes passes both 2% of the time, one at 0.95 88% of the time (binomial).
+  success: 0.92
+  consecutive: 2
 torch_threads: null        # the updates on every core: a quick run has the machine to itself
