@@ -212,7 +212,9 @@ def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, re
     ax.set_ylim(-0.02, 1.02)
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)  # learning curves rise to the right: keep the top left free
+    # Learning curves rise to the right: keep the top left free, or, on a log axis where the
+    # fast runs end top left, the bottom right.
+    ax.legend(loc="lower right" if log_x else "upper left", fontsize=8)
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=120)

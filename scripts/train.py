@@ -46,8 +46,8 @@ from torchrl_demoaug.learner.factories import (
     make_train_env,
     validate,
 )
-from torchrl_demoaug.learner.loss import moves_targets, update, updates_actor
-from torchrl_demoaug.learner.metrics import MetricsCSV, make_wandb_logger, run_summary, stop_rule_met
+from torchrl_demoaug.learner.loss import cloning_weight, moves_targets, update, updates_actor
+from torchrl_demoaug.learner.metrics import MetricsCSV, log_epoch_to_wandb, make_wandb_logger, run_summary, stop_rule_met
 from torchrl_demoaug.learner.provenance import RunProvenance, refuse_resume_under_other_physics
 from torchrl_demoaug.learner.replay import whole_episodes
 
@@ -87,17 +87,6 @@ def loss_means(losses: list) -> dict:
     return means
 
 
-def log_epoch_to_wandb(wandb_logger, row: dict, epoch: int, video: Path | None) -> None:
-    """The epoch's scalars and video as one wandb row whose step is the epoch: logged apart,
-    each call would advance wandb's step, and a video logged at an older step is dropped."""
-    payload = dict(row)
-    if video is not None:
-        import wandb
-
-        payload["policy_video"] = wandb.Video(str(video))
-    wandb_logger.log_metrics(payload, step=epoch)
-
-
 @hydra.main(config_path="../conf", config_name="train", version_base="1.3")
 def main(cfg: DictConfig) -> float:
     cfg, run_dir, resuming = run_config(cfg)
@@ -120,6 +109,7 @@ def main(cfg: DictConfig) -> float:
     generated = make_generated_successes(cfg)  # None unless demo=generated_successes
     normalizer_goals = make_normalizer_goals(cfg, buffer)
     curriculum = make_preplay_curriculum(cfg, env)  # None unless preplay.curriculum is set
+    decaying_cloning = cfg.algo.get("bc_half_life_env_steps") is not None  # its weight halves every N env steps
     policy_delay = cfg.algo.get("policy_delay", 1)  # TD3's; DDPG and SAC move their actor every update
     # The targets move by tau once per cycle, after its last update (the paper code's), or every N updates.
     target_every = cfg.algo.target_update_every or cfg.scale.updates_per_cycle
@@ -183,6 +173,8 @@ def main(cfg: DictConfig) -> float:
             t1 = time.perf_counter()
             # learn: a share of every batch from the demo storage, hindsight goals on agent rows
             torch.set_num_threads(update_threads)
+            if decaying_cloning:
+                loss.bc_weight = cloning_weight(cfg.algo.bc_weight, cfg.algo.bc_half_life_env_steps, env_steps)
             first_update = (epoch * cycles + cycle) * cfg.scale.updates_per_cycle
             for index in range(first_update, first_update + cfg.scale.updates_per_cycle):
                 batch = agent.normalizer(buffer.sample().to(device))
@@ -210,6 +202,8 @@ def main(cfg: DictConfig) -> float:
             "env_steps_per_s": round(cycles * cfg.scale.num_worlds * env.task.max_episode_steps / collect_time, 1),
             "updates_per_s": round(cycles * cfg.scale.updates_per_cycle / update_time, 2),
         }
+        if decaying_cloning:
+            row["bc_weight"] = loss.bc_weight
         if cfg.preplay.enabled:  # how the pre-played training episodes end (exploration included)
             row["preplay_success"] = torch.cat(preplay_outcomes).float().mean().item()
         if curriculum is not None:  # the next epoch's shortest pre-play, and the policy's success from there

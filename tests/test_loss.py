@@ -10,7 +10,7 @@ from tests.test_replay import _buffer
 from torchrl_demoaug.envs import PandaEnv
 from torchrl_demoaug.learner.agent import make_agent
 from torchrl_demoaug.learner.factories import make_loss
-from torchrl_demoaug.learner.loss import moves_targets, total_loss, update_losses, updates_actor
+from torchrl_demoaug.learner.loss import cloning_weight, moves_targets, total_loss, update_losses, updates_actor
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -129,6 +129,14 @@ def test_a_policy_saved_before_the_critic_option_existed_still_loads():
     policy = policy_from_state(state)
     batch = _buffer(batch_size=8).sample()
     assert torch.equal(policy(batch.clone())["action"], agent.policy(batch.clone())["action"])
+
+
+def test_the_cloning_weight_is_constant_or_halves_every_half_life():
+    assert cloning_weight(100.0, None, 10**6) == 100.0
+    assert [cloning_weight(100.0, 40_000, steps) for steps in (0, 40_000, 80_000, 20_000)] == pytest.approx(
+        [100.0, 50.0, 25.0, 100 / 2**0.5])
+    with pytest.raises(ValueError, match="bc_half_life_env_steps must be > 0 or null, got 0"):
+        cloning_weight(100.0, 0, 0)
 
 
 def test_the_targets_move_once_per_cycle_by_default_or_every_n_updates():

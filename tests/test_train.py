@@ -124,6 +124,7 @@ def test_a_checkpoint_continues_the_evaluation_envs_draws(randomization):
         (["env=push", "algo=sac", "+algo.noise_sigma=0.1"], "algo=sac does not use algo.noise_sigma"),
         (["env=push", "device=banana"], "device='banana' is not a torch device"),
         (["env=push", "algo.target_update_every=0"], "algo.target_update_every=0 must be null"),
+        (["+exp=push_quick", "algo.bc_half_life_env_steps=-5"], "bc_half_life_env_steps must be > 0 or null, got -5"),
         (["env=push", "buffer.normalizer_goals=raw"], "use relabelled or collected"),
         (["+exp=stack_curriculum", "preplay=none"], "preplay.curriculum is set but pre-play is off"),
         (["+exp=stack_curriculum", "collector=process"], "preplay.curriculum needs collector=direct"),
@@ -231,6 +232,15 @@ def test_the_stop_rule_waits_for_consecutive_evaluations_or_the_budget():
     float32_share = "0.8999999761581421"
     assert "2 evaluations in a row" in stop_rule_met(stop, [{"eval_success": float32_share, "env_steps": 1}] * 2)
     assert stop_rule_met(stop, [{"eval_success": 0.875, "env_steps": 1}] * 2) is None
+
+
+def test_the_cloning_weight_decays_with_the_runs_env_steps(tmp_path):
+    run = tmp_path / "decay"
+    # scale=tiny: 2 cycles of 4 episodes of 50 steps, 400 env steps an epoch; the weight halves every 100.
+    result = train(tmp_path, "+exp=push_quick", "scale=tiny", "demo.n_episodes=4", "demo.num_worlds=8", "epochs=2",
+                   "algo.bc_half_life_env_steps=100", f"hydra.run.dir={run}")
+    assert [float(r["bc_weight"]) for r in metrics(run)] == [100 * 0.5**4, 100 * 0.5**8]
+    assert "push not solved: final evaluation success" in result.stdout.splitlines()[-1]  # the log's last line
 
 
 def test_a_run_ends_with_one_line_saying_whether_it_solved_the_task():

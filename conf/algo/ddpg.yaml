@@ -9,3 +9,4 @@ noise_sigma: 0.2       # exploration: Gaussian on the action ...
 random_action_share: 0.3  # ... and this share of actions uniformly random
 bc_weight: 0.0         # > 0: Q-filtered behaviour cloning on demo rows (Nair et al. 2018); not in the paper
 bc_q_filter: true      # false: clone every demo row, not only those the critic rates above the policy's action
+bc_half_life_env_steps: null  # the cloning weight halves every this many env steps (null: constant)

@@ -16,6 +16,7 @@ algo:
   critic_layer_norm: true  # ... and LayerNorm keeps the critic stable at this update rate
 demo:
   n_episodes: 1000         # 15 s of augmentation instead of the paper's 5,000 in 70 s
+  share: 0.5               # half of every batch from the demo buffer (Ball et al. 2023's 50/50), not the paper's 25%
 buffer:
   max_demo_episodes: 1000
 stop:

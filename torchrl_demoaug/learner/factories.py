@@ -16,7 +16,7 @@ from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.envs import PandaEnv, TaskSimulation
 from torchrl_demoaug.learner.agent import Agent
 from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration, tracking_gains_of
-from torchrl_demoaug.learner.loss import DDPGHERLoss
+from torchrl_demoaug.learner.loss import DDPGHERLoss, cloning_weight
 from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv, ReverseCurriculum
 from torchrl_demoaug.learner.replay import make_replay_buffer
 from torchrl_demoaug.sim.randomization import Randomization
@@ -26,7 +26,8 @@ from torchrl_demoaug.tasks import TASKS, Task, make_task
 # of a key an algorithm does not read is refused instead of silently ignored.
 SHARED_ALGO_KEYS = {"name", "gamma", "lr_actor", "lr_critic", "tau", "target_update_every", "hidden", "critic_layer_norm", "norm_eps", "norm_clip"}
 ALGO_KEYS = {
-    "ddpg": {"action_l2", "clip_target", "noise_sigma", "random_action_share", "bc_weight", "bc_q_filter"},
+    "ddpg": {"action_l2", "clip_target", "noise_sigma", "random_action_share", "bc_weight", "bc_q_filter",
+             "bc_half_life_env_steps"},
     "td3": {"policy_noise", "noise_clip", "policy_delay", "noise_sigma", "random_action_share"},
     "sac": {"alpha_init", "lr_alpha"},
 }
@@ -54,6 +55,7 @@ def validate(cfg: DictConfig) -> None:
     every = cfg.algo.target_update_every
     if every is not None and not (isinstance(every, int) and every >= 1):
         raise ValueError(f"algo.target_update_every={every} must be null (once per cycle, the paper's) or an integer >= 1")
+    cloning_weight(cfg.algo.get("bc_weight", 0.0), cfg.algo.get("bc_half_life_env_steps"), 0)  # a half-life <= 0 fails here
     delay = cfg.algo.get("policy_delay", 1)
     if not (isinstance(delay, int) and delay >= 1):
         raise ValueError(f"algo.policy_delay={delay} must be an integer >= 1 (1: every update, 2: TD3's delay)")

@@ -86,6 +86,18 @@ class DDPGHERLoss(DDPGLoss):
         return bc, better.float().mean()
 
 
+def cloning_weight(bc_weight: float, half_life: float | None, env_steps: int) -> float:
+    """The behaviour-cloning weight after ``env_steps`` agent steps: ``bc_weight``, halved every
+    ``half_life`` steps when that is set, so that the demonstration teaches the young actor and
+    the critic takes over once the agent's own episodes succeed (the demonstration's own
+    successes cap what cloning alone can teach)."""
+    if half_life is None:
+        return bc_weight
+    if half_life <= 0:
+        raise ValueError(f"algo.bc_half_life_env_steps must be > 0 or null, got {half_life}")
+    return bc_weight * 0.5 ** (env_steps / half_life)
+
+
 def updates_actor(update_index: int, policy_delay: int = 1) -> bool:
     """Whether update number ``update_index`` moves the actor: every ``policy_delay``-th
     update (TD3's delayed policy updates; 1 = every update)."""

@@ -55,6 +55,17 @@ def make_wandb_logger(cfg, run_dir: Path, run_id: str | None):
     )
 
 
+def log_epoch_to_wandb(wandb_logger, row: dict, epoch: int, video: Path | None = None) -> None:
+    """The epoch's scalars and video as one wandb row whose step is the epoch: logged apart,
+    each call would advance wandb's step, and a video logged at an older step is dropped."""
+    payload = dict(row)
+    if video is not None:
+        import wandb
+
+        payload["policy_video"] = wandb.Video(str(video))
+    wandb_logger.log_metrics(payload, step=epoch)
+
+
 SHARE_TOLERANCE = 1e-6  # far below one episode in a thousand, far above float32's rounding of a share
 
 

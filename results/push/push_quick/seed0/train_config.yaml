@@ -57,7 +57,7 @@ scale:
   cycles_per_epoch: 10
   updates_per_cycle: 80
   batch_size: 256
-  eval_episodes: 40
+  eval_episodes: 100
 collector:
   backend: direct
   workers: 1
@@ -69,6 +69,6 @@ torch_threads: null
 video_every: 10
 resume: null
 stop:
-  success: 0.9
-  consecutive: 3
+  success: 0.92
+  consecutive: 2
   max_env_steps: 100000
