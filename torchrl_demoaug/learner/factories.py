@@ -244,12 +244,13 @@ def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:
     total = cfg.epochs * cfg.scale.cycles_per_epoch * frames
     # Every batch starts from a reset of every world: a world whose physics had to be
     # reset mid-episode would otherwise stay out of step with the batch's rows.
-    # No transforms added for the policy: it reads no "is_init" (torchrl 0.15 would warn, 0.16 add an InitTracker).
-    devices = {"policy_device": cfg.device, "env_device": "cpu", "storing_device": "cpu", "reset_at_each_iter": True,
-               "auto_register_policy_transforms": False}
+    devices = {"policy_device": cfg.device, "env_device": "cpu", "storing_device": "cpu", "reset_at_each_iter": True}
+    # No transforms added for the policy: it reads no "is_init" (torchrl 0.15 would warn, 0.16 add an
+    # InitTracker). Ray's collector takes no such flag and does not warn.
+    no_policy_transforms = {"auto_register_policy_transforms": False}
     backend, workers = cfg.collector.backend, cfg.collector.workers
     if backend == "direct":
-        return Collector(env, policy, frames_per_batch=frames, total_frames=total, **devices)
+        return Collector(env, policy, frames_per_batch=frames, total_frames=total, **devices, **no_policy_transforms)
     if backend not in ("process", "ray") or workers < 1 or cfg.scale.num_worlds % workers:
         raise ValueError(
             f"collector.backend={backend!r} with {workers} workers: use direct, process or ray, "
@@ -257,6 +258,7 @@ def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:
         )
     make_envs = [functools.partial(make_train_env, cfg, cfg.scale.num_worlds // workers, k) for k in range(workers)]
     collector = Collector(make_envs, policy, frames_per_batch=frames, total_frames=total, backend=backend,
-                          num_collectors=workers, sync=True, **devices)
+                          num_collectors=workers, sync=True, **devices,
+                          **(no_policy_transforms if backend == "process" else {}))
     collector.set_seed(cfg.seed)
     return collector

@@ -22,6 +22,7 @@ algo:
   random_action_share: 0.0
   bc_weight: 100.0
   bc_q_filter: false
+  bc_half_life_env_steps: null
 buffer:
   her: true
   her_k: 4
@@ -34,7 +35,7 @@ demo:
   buffer: null
   n_episodes: 1000
   num_worlds: 64
-  share: 0.25
+  share: 0.5
   noise:
     sigma:
     - 0.0
