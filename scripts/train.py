@@ -47,7 +47,13 @@ from torchrl_demoaug.learner.factories import (
     validate,
 )
 from torchrl_demoaug.learner.loss import cloning_weight, moves_targets, update, updates_actor
-from torchrl_demoaug.learner.metrics import MetricsCSV, log_epoch_to_wandb, make_wandb_logger, run_summary, stop_rule_met
+from torchrl_demoaug.learner.metrics import (
+    MetricsCSV,
+    log_epoch_to_wandb,
+    make_wandb_logger,
+    run_summary,
+    stop_rule_met,
+)
 from torchrl_demoaug.learner.provenance import RunProvenance, refuse_resume_under_other_physics
 from torchrl_demoaug.learner.replay import whole_episodes
 

@@ -1,7 +1,7 @@
 # @package _global_
 # The quick recipe: one demonstration to a solved task in minutes on 2 cores, the same parts on
 # every task (presets conf/exp/<task>_quick.yaml). Not the paper's method; each part is one
-# override away, and each is an ablation row in docs/RESULTS.md ("Quick recipe").
+# override away, and the ablation rows of docs/RESULTS.md ("Quick recipe") measure the main ones.
 defaults:
   - override /scale: quick
 algo:
@@ -9,8 +9,8 @@ algo:
   bc_q_filter: false       # ... all of them: a young critic's Q-filter lets through 6-18% of the rows
   lr_actor: 0.0003         # an actor that leaves the demonstration slowly
   hidden: [256, 256]       # two layers, not the paper's three: cheaper updates
-  noise_sigma: 0.1         # exploration that keeps a grasp: at the paper's 0.2 the agent's own
-  random_action_share: 0.0 # episodes almost never succeed (train success 0.02 against 0.2-0.5)
+  noise_sigma: 0.1         # exploration that keeps a grasp: at the paper's 0.2 (and cloning weight 10)
+  random_action_share: 0.0 # the agent's own episodes almost never succeeded (0.02 against 0.2-0.5)
   tau: 0.005               # targets move after every update ...
   target_update_every: 1
   critic_layer_norm: true  # ... and LayerNorm keeps the critic stable at this update rate
