@@ -77,13 +77,17 @@ class DDPGHERLoss(DDPGLoss):
 
     def _filtered_cloning(self, demo_rows: TensorDictBase, policy_action: torch.Tensor, policy_q: torch.Tensor):
         """The Q-filtered cloning loss on demo rows, and the share of rows the filter let through."""
-        td = demo_rows.select(*self.value_network.in_keys, strict=False).detach()
-        with self._cached_detached_value_params.to_module(self.value_network, preserve_module_state=False):
-            demo_q = self.value_network(td).get(self.tensor_keys.state_action_value).squeeze(-1)
-        better = (demo_q > policy_q).detach() if self.bc_q_filter else torch.ones_like(policy_q, dtype=torch.bool)
+        better = self._demo_rated_higher(demo_rows, policy_q) if self.bc_q_filter else torch.ones_like(policy_q, dtype=torch.bool)
         demo_action = demo_rows.get(self.actor_network.out_keys[0])
         bc = ((policy_action - demo_action).pow(2).sum(-1) * better).mean()
         return bc, better.float().mean()
+
+    def _demo_rated_higher(self, demo_rows: TensorDictBase, policy_q: torch.Tensor) -> torch.Tensor:
+        """Per demo row, whether the critic rates the demo action above the policy's (the Q-filter)."""
+        td = demo_rows.select(*self.value_network.in_keys, strict=False).detach()
+        with self._cached_detached_value_params.to_module(self.value_network, preserve_module_state=False):
+            demo_q = self.value_network(td).get(self.tensor_keys.state_action_value).squeeze(-1)
+        return (demo_q > policy_q).detach()
 
 
 def cloning_weight(bc_weight: float, half_life: float | None, env_steps: int) -> float:
