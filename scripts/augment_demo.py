@@ -38,6 +38,7 @@ from torchrl_demoaug.demos.nonhuman import agent_demonstration
 from torchrl_demoaug.demos.oculus import DEFAULT_DEMO_FOR_TASK, SHIPPED_DEMOS, import_oculus, load_shipped
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.envs.layout import ee_position
+from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.tasks import make_task
 
 CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
@@ -116,6 +117,7 @@ def write_video(cfg: DictConfig, episodes: TensorDict, path: Path) -> None:
 
 
 @hydra.main(config_path=CONF_DIR, config_name="augment_demo", version_base="1.3")
+@one_line_errors
 def main(cfg: DictConfig) -> None:
     demo = load_demo(cfg)
     noise = NoiseRanges.from_config(cfg.noise)

@@ -31,6 +31,7 @@ from omegaconf import DictConfig, OmegaConf
 from torchrl.collectors import Collector
 from torchrl.envs.utils import ExplorationType
 
+from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.hardware.calibration_procedure import calibrate_hand_eye, viewpoints_above
 from torchrl_demoaug.hardware.camera import CameraSource
 from torchrl_demoaug.hardware.env import FrankaHardwareEnv, HardwareEnvConfig, sim_start_ee_position
@@ -248,6 +249,7 @@ def calibrate(cfg: DictConfig, rig: Rig, interrupt: OperatorInterrupt) -> dict:
 
 
 @hydra.main(config_path="../conf", config_name="collect_hardware", version_base="1.3")
+@one_line_errors
 def main(cfg: DictConfig) -> None:
     task = make_task(cfg.task)
     interrupt = OperatorInterrupt()

@@ -33,11 +33,13 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
+from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.learner.checkpoint import load_run_policy
 from torchrl_demoaug.learner.evaluation import EVALUATION_FILE, evaluate_blocks, record_video
 from torchrl_demoaug.learner.factories import make_panda_env
 
 
+@one_line_errors
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_dir", type=Path)
@@ -57,6 +59,10 @@ def main() -> None:
     parser.add_argument("--figure", type=Path, default=None,
                         help="heat map of the --perturb grid (default: <run_dir>/robustness.png)")
     args = parser.parse_args()
+    if args.episodes < 1:
+        parser.error(f"--episodes {args.episodes}: evaluate at least one episode")
+    if not args.run_dir.is_dir():
+        parser.error(f"{args.run_dir}: no such run directory")
     if args.explore and args.perturb:
         parser.error("--explore scores the training behaviour; the robustness grid (--perturb) is of the deterministic policy")
     exploration = explore(args)

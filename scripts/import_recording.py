@@ -32,6 +32,7 @@ from torchrl_demoaug.demos.format import DemoFormatError, Demonstration
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.oculus import MAX_FINGER, auto_cut, import_oculus, read_vr_frames, vr_to_sim
 from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.tasks import make_task
 
 CONF = Path(__file__).resolve().parents[1] / "conf" / "import_recording.yaml"
@@ -86,6 +87,7 @@ def plot_cut(path: Path, demo: Demonstration, out: Path) -> None:
     plt.close(fig)
 
 
+@one_line_errors
 def main(argv: list[str]) -> int:
     if not argv or "=" in argv[0]:
         print(__doc__)

@@ -31,6 +31,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 from omegaconf import OmegaConf
 
+from torchrl_demoaug.errors import one_line_errors
+from torchrl_demoaug.learner.metrics import read_metrics
+
 SHARE_COLUMNS = ("eval_success", "train_success")
 
 
@@ -56,9 +59,12 @@ def load_runs(roots: list[Path], include_cut: bool = False) -> dict[str, list[di
             if not include_cut and is_cut(path.parent):
                 print(f"left out (cut): {path.parent}")
                 continue
-            cfg = OmegaConf.load(path.parent / "train_config.yaml")
-            with path.open() as f:
-                rows = list(csv.DictReader(f))
+            try:
+                rows = read_metrics(path)
+                cfg = OmegaConf.load(path.parent / "train_config.yaml")
+            except (ValueError, OSError) as error:  # one bad record does not hide every figure of its tree
+                print(f"left out (unreadable): {error}")
+                continue
             if rows:
                 columns = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
                 for key in SHARE_COLUMNS:
@@ -221,6 +227,7 @@ def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, re
     return fig
 
 
+@one_line_errors
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("roots", nargs="+", type=Path)

@@ -21,6 +21,7 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig
 
+from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.teleop.check import augmentation_success
 from torchrl_demoaug.teleop.display import MujocoViewer, has_display
 from torchrl_demoaug.teleop.keyboard import KEY_HELP, KeyboardDevice, terminal_keys
@@ -105,6 +106,7 @@ def record_live(cfg: DictConfig, log_path: Path) -> tuple[DemoRecorder, str]:
 
 
 @hydra.main(config_path=CONF_DIR, config_name="record_demo", version_base="1.3")
+@one_line_errors
 def main(cfg: DictConfig) -> None:
     if cfg.device not in DEVICES or cfg.viewer not in VIEWERS:
         raise ValueError(

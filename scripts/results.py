@@ -19,14 +19,15 @@ record of a different run at the same place is refused unless ``--replace``.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import shutil
 from pathlib import Path
 
 from omegaconf import OmegaConf
 
+from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.learner.evaluation import EVALUATION_FILE
+from torchrl_demoaug.learner.metrics import read_metrics
 
 RECORD_FILES = ("metrics.csv", "train_config.yaml")
 DEMO_BUFFER_FILE = "demo_buffer.json"  # torchrl_demoaug.demos.augment.save_demo_buffer's metadata
@@ -48,8 +49,7 @@ def final_evaluation(run_dir: Path) -> Path | None:
     path = run_dir / EVALUATION_FILE
     if not path.is_file():
         return None
-    with (run_dir / "metrics.csv").open() as f:
-        last_epoch = int(list(csv.DictReader(f))[-1]["epoch"])
+    last_epoch = int(float(read_metrics(run_dir / "metrics.csv")[-1]["epoch"]))
     scored = json.loads(path.read_text()).get("epoch")
     if scored != last_epoch:
         raise SystemExit(f"{path} scored the checkpoint of epoch {scored}, but the run's last epoch is {last_epoch}: "
@@ -73,6 +73,8 @@ def file_record(run_dir: Path, into: Path, replace: bool = False) -> tuple[Path,
     if missing:
         raise SystemExit(f"{run_dir}: not a training run directory with provenance (missing {', '.join(missing)})")
     provenance = json.loads((run_dir / "provenance.json").read_text())
+    last_epochs = [segment["last_epoch"] for segment in provenance["segments"] if segment.get("last_epoch") is not None]
+    read_metrics(run_dir / "metrics.csv", last_epochs[-1] if last_epochs else None)  # raises naming what is wrong
     demo_metadata = demo_buffer_metadata(run_dir)
     evaluation = final_evaluation(run_dir)
     if provenance["status"] != "complete":
@@ -99,6 +101,7 @@ def file_record(run_dir: Path, into: Path, replace: bool = False) -> tuple[Path,
     return target, provenance["status"]
 
 
+@one_line_errors
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("runs", nargs="+", type=Path, help="training run directories")

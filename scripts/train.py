@@ -13,6 +13,7 @@ After each epoch: deterministic evaluation, logs, a checkpoint.
 
 from __future__ import annotations
 
+import difflib
 import functools
 import logging
 import os
@@ -24,8 +25,10 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
+from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.learner.agent import make_agent
 from torchrl_demoaug.learner.checkpoint import (
+    CheckpointDamaged,
     TrainingState,
     claim_run_directory,
     find_checkpoint,
@@ -51,9 +54,11 @@ from torchrl_demoaug.learner.metrics import (
     MetricsCSV,
     log_epoch_to_wandb,
     make_wandb_logger,
+    read_metrics,
     run_summary,
     stop_rule_met,
 )
+from torchrl_demoaug.learner.pretraining import clone_demonstrations
 from torchrl_demoaug.learner.provenance import RunProvenance, refuse_resume_under_other_physics
 from torchrl_demoaug.learner.replay import whole_episodes
 
@@ -61,23 +66,77 @@ log = logging.getLogger("train")
 OmegaConf.register_new_resolver("resume_or", lambda resume, default: resume if resume else default, replace=True)
 
 
-def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool]:
-    """The config to train with, the run directory, and whether this is a resume."""
+# On resume, what may change: how long and on what the run goes on, never what it is.
+RESUME_SAFE_KEYS = ("epochs", "stop", "video_every", "torch_threads", "device", "logger", "resume_fallback")
+
+
+def refuse_added_keys(overrides: list[str], groups: set[str], cfg: DictConfig) -> None:
+    """``+key=value`` adds a key: unless ``key`` is a config group (``+exp=...``), nothing reads it
+    (``+epoch=3``, Hydra's own hint for the typo ``epoch=3``, would train the default epochs)."""
+    for override in overrides:
+        key = override.lstrip("+").split("=", 1)[0]
+        if override.startswith("+") and key not in groups:
+            known = [k for k, _ in _flat_items(cfg) if k != key]  # the added key itself is in cfg
+            close = difflib.get_close_matches(key, known, n=1)
+            hint = f"; did you mean {close[0]}={override.split('=', 1)[-1]}?" if close else ""
+            raise ValueError(f"{override}: train.py reads no key {key!r}{hint}")
+
+
+def _flat_items(cfg, prefix: str = ""):
+    for key, value in cfg.items():
+        name = f"{prefix}{key}"
+        yield name, value
+        if isinstance(value, DictConfig):
+            yield from _flat_items(value, name + ".")
+
+
+def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool, list[str]]:
+    """The config to train with, the run directory, whether this is a resume, and the overrides
+    a resume applies (recorded in the provenance)."""
+    hydra_cfg = hydra.core.hydra_config.HydraConfig.get()
+    overrides = [o for o in hydra_cfg.overrides.task if not o.startswith("resume=")]
     if not cfg.resume:
-        return cfg, Path(hydra.core.hydra_config.HydraConfig.get().runtime.output_dir), False
+        refuse_added_keys(overrides, set(hydra_cfg.runtime.choices), cfg)
+        return cfg, Path(hydra_cfg.runtime.output_dir), False, []
     run_dir = Path(cfg.resume)
     if not (run_dir / "train_config.yaml").is_file():
         raise FileNotFoundError(f"resume={run_dir}: no train_config.yaml there; pass the directory of a run")
     saved = OmegaConf.load(run_dir / "train_config.yaml")
-    # Plain key=value overrides still apply on resume (e.g. epochs=300 to train longer).
-    overrides = [o for o in hydra.core.hydra_config.HydraConfig.get().overrides.task if not o.startswith(("resume=", "+", "~"))]
-    absent = object()  # a key saved as null (e.g. stop.success) is known: only missing keys are refused
-    unknown = [o for o in overrides if OmegaConf.select(saved, o.split("=", 1)[0], default=absent) is absent]
-    if unknown:
-        raise ValueError(f"on resume only plain overrides of existing keys apply; not: {', '.join(unknown)}")
+    changing = [o for o in overrides if o.startswith(("+", "~")) or o.split("=", 1)[0].split(".")[0] not in RESUME_SAFE_KEYS]
+    if changing:
+        raise ValueError(f"resume={run_dir}: {', '.join(changing)} would change what the run is; on resume only "
+                         f"{', '.join(RESUME_SAFE_KEYS)} may change (start a new run for the rest)")
     # Keys added to conf/ since the run was saved take their defaults; everything the run saved wins.
     defaults = OmegaConf.create(OmegaConf.to_container(cfg))
-    return OmegaConf.merge(defaults, saved, OmegaConf.from_dotlist(overrides)), run_dir, True
+    return OmegaConf.merge(defaults, saved, OmegaConf.from_dotlist(overrides)), run_dir, True, overrides
+
+
+def resume_checkpoint(run_dir: Path, fallback: bool) -> Path | None:
+    """The checkpoint a resume continues from: the newest, or with ``fallback`` the one before it."""
+    checkpoint = find_checkpoint(run_dir, fallback=fallback)
+    if fallback and checkpoint is None:
+        raise FileNotFoundError(f"resume_fallback=true: {run_dir} keeps no checkpoint before its newest")
+    if fallback:
+        log.warning("resuming from the checkpoint before the newest: %s", checkpoint)
+    return checkpoint
+
+
+def load_verified_checkpoint(checkpoint: Path, buffer, run_dir: Path) -> dict:
+    try:
+        return load_checkpoint(checkpoint, buffer)
+    except CheckpointDamaged as error:
+        previous = find_checkpoint(run_dir, fallback=True)
+        fix = (f"resume_fallback=true continues from {previous}" if previous is not None and previous != checkpoint
+               else "no earlier checkpoint is kept: start the run again")
+        raise CheckpointDamaged(f"{error}; {fix}") from None
+
+
+def saved_metrics_rows(run_dir: Path, saved_state: dict) -> list[dict]:
+    """The metrics rows up to the checkpoint's epoch: its own copy (checkpoints written before they
+    kept one: metrics.csv's rows up to that epoch)."""
+    if "metrics_rows" in saved_state:
+        return saved_state["metrics_rows"]
+    return [row for row in read_metrics(run_dir / "metrics.csv") if float(row["epoch"]) <= saved_state["epoch"]]
 
 
 def loss_means(losses: list) -> dict:
@@ -94,8 +153,9 @@ def loss_means(losses: list) -> dict:
 
 
 @hydra.main(config_path="../conf", config_name="train", version_base="1.3")
+@one_line_errors
 def main(cfg: DictConfig) -> float:
-    cfg, run_dir, resuming = run_config(cfg)
+    cfg, run_dir, resuming, resume_overrides = run_config(cfg)
     validate(cfg)
     if resuming:
         refuse_resume_under_other_physics(run_dir)
@@ -129,9 +189,9 @@ def main(cfg: DictConfig) -> float:
         random_envs={"eval": eval_env},  # its episodes' starts run on from epoch to epoch
     )
     start_epoch, env_steps, wall_clock, run_id, setup_s = 0, 0, 0.0, None, None
-    checkpoint = find_checkpoint(run_dir) if resuming else None
+    checkpoint = resume_checkpoint(run_dir, cfg.resume_fallback) if resuming else None
     if checkpoint is not None:
-        saved_state = load_checkpoint(checkpoint, buffer)
+        saved_state = load_verified_checkpoint(checkpoint, buffer, run_dir)
         counters = training_state.restore(saved_state)
         start_epoch, env_steps, wall_clock = counters["epoch"] + 1, counters["env_steps"], counters["wall_clock"]
         run_id = counters["run_id"]
@@ -141,11 +201,17 @@ def main(cfg: DictConfig) -> float:
         demos = initial_demo_episodes(cfg.demo, cfg.env, functools.partial(make_simulation, cfg), cfg.seed)
         if demos is not None:
             buffer.storage.add_demos(demos)
+        if cfg.algo.get("bc_pretrain_updates", 0):
+            torch.set_num_threads(update_threads)
+            cloning = clone_demonstrations(agent, demos, cfg.algo.bc_pretrain_updates, cfg.scale.batch_size,
+                                           cfg.algo.bc_pretrain_lr, cfg.seed)
+            log.info("cloned the demo buffer into the actor: %d updates, loss %.4f", cfg.algo.bc_pretrain_updates, cloning)
         setup_s = time.perf_counter() - setup_start
 
-    provenance = RunProvenance(run_dir, cfg.device, resuming, torch_threads=update_threads, setup_s=setup_s)
+    provenance = RunProvenance(run_dir, cfg.device, resuming, torch_threads=update_threads, setup_s=setup_s,
+                               overrides=resume_overrides)
     wandb_logger = make_wandb_logger(cfg.logger, run_dir, run_id)
-    metrics = MetricsCSV(run_dir / "metrics.csv", resume_after_epoch=start_epoch - 1 if checkpoint else None)
+    metrics = MetricsCSV(run_dir / "metrics.csv", saved_metrics_rows(run_dir, saved_state) if checkpoint else None)
     collector = make_collector(cfg, env, agent.exploration_policy)
     if checkpoint is not None:
         collector.set_seed(counters["env_seed"])  # every worker's env and pre-play continue on fresh streams
@@ -226,7 +292,7 @@ def main(cfg: DictConfig) -> float:
         env_seed = cfg.seed + 1000 * (epoch + 1)
         collector.set_seed(env_seed)
         state = training_state.capture(
-            epoch=epoch, env_steps=env_steps, wall_clock=wall_clock, env_seed=env_seed,
+            epoch=epoch, env_steps=env_steps, wall_clock=wall_clock, env_seed=env_seed, metrics_rows=metrics.rows,
             run_id=wandb_logger.experiment.id if wandb_logger is not None else None,
         )
         save_checkpoint(run_dir, state, buffer)

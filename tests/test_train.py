@@ -129,6 +129,8 @@ def test_a_checkpoint_continues_the_evaluation_envs_draws(randomization):
         (["+exp=stack_curriculum", "preplay=none"], "preplay.curriculum is set but pre-play is off"),
         (["+exp=stack_curriculum", "collector=process"], "preplay.curriculum needs collector=direct"),
         (["+exp=stack_curriculum", "~preplay.curriculum.step"], "preplay.curriculum lacks step"),
+        (["env=push", "algo.bc_pretrain_updates=5"], "clones the demo buffer, but demo.source=none has none"),
+        (["env=push", "seed=-1"], "seed=-1 must be an integer >= 0"),
         (["+exp=stack_fast", "demo.tracking.position_gain=0"], "tracking position gain must be > 0, got 0"),
         (["env=push", "env.randomization=heavy"], "known presets: none, light, paper_hardware"),
         (["env=push", "env.randomization={obs_dropout: [0.2, 0.1]}"], "Randomization.obs_dropout=(0.2, 0.1): min 0.2 > max 0.1"),

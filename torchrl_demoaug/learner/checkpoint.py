@@ -1,15 +1,23 @@
 """Everything a run needs to continue exactly where it stopped, written atomically.
 
 ``<run>/checkpoint/`` holds ``state.pt`` (``TrainingState``: networks,
-optimisers, normaliser, RNG states, epoch, logger run id, ...) and ``buffer/`` (both storages and
-the sampler). A new checkpoint is written beside the old one and swapped in
-by renames, so a run killed mid-write still has its previous checkpoint.
+optimisers, normaliser, RNG states, epoch, logger run id, the metrics rows, ...),
+``buffer/`` (both storages and the sampler) and ``manifest.json``: every file's size
+and SHA-256 and each storage's episode count. A new checkpoint is written beside the
+old one, verified, and swapped in by renames; the one before it is kept as
+``checkpoint.previous`` (keep-last-two, as Orbax and Lightning keep theirs). Loading
+verifies the manifest first: a damaged or incomplete checkpoint is refused, naming
+the file and what differs, and ``resume_fallback=true`` continues from the previous one.
 """
 
 from __future__ import annotations
 
 import fcntl
+import hashlib
+import json
+import logging
 import os
+import pickle
 import shutil
 from pathlib import Path
 from typing import IO
@@ -18,7 +26,13 @@ import torch
 from torchrl.checkpoint import GlobalRNGState
 
 STATE_FILE = "state.pt"
-CHECKPOINT_DIRS = ("checkpoint", "checkpoint.previous")  # the current one, and the one a swap cut half-way left
+MANIFEST_FILE = "manifest.json"
+CHECKPOINT_DIRS = ("checkpoint", "checkpoint.previous")  # the newest, and the one before it
+log = logging.getLogger(__name__)
+
+
+class CheckpointDamaged(RuntimeError):
+    """A checkpoint whose files are not those its manifest lists."""
 LOCK_FILE = ".training"  # held by the process training into the run directory
 RUN_FILES = ("metrics.csv", *CHECKPOINT_DIRS)  # what only an existing run leaves
 
@@ -90,7 +104,7 @@ class TrainingState:
             raise KeyError(f"the checkpoint holds no state for {', '.join(missing)}: was it written by another kind of run?")
         for name, part in self.parts.items():
             part.load_state_dict(state[name])
-        known = {*self.parts, "rng", "env_streams", "actor", "dims", "config"}
+        known = {*self.parts, "rng", "env_streams", "actor", "dims", "config", MANIFEST_FILE}
         return {key: value for key, value in state.items() if key not in known}
 
     def restore_random_streams(self, state: dict) -> None:
@@ -108,36 +122,111 @@ class TrainingState:
                 env.load_random_state(saved[name])
 
 
+def _sha256(path: Path) -> str:
+    with path.open("rb") as f:
+        return hashlib.file_digest(f, "sha256").hexdigest()
+
+
+def _file_names(directory: Path) -> list[str]:
+    """Every file under ``directory`` but the manifest, by relative path."""
+    return sorted(str(p.relative_to(directory)) for p in directory.rglob("*") if p.is_file() and p.name != MANIFEST_FILE)
+
+
+def _files_of(directory: Path) -> dict[str, dict]:
+    """Each file's size and SHA-256, by relative path."""
+    return {name: {"bytes": (directory / name).stat().st_size, "sha256": _sha256(directory / name)}
+            for name in _file_names(directory)}
+
+
+def _episode_counts(replay_buffer) -> dict[str, int]:
+    storage = replay_buffer.storage
+    return {"agent": len(storage.agent), "demo": storage.num_demo_episodes()}
+
+
+def verify_checkpoint(path: Path) -> dict:
+    """The manifest of the checkpoint at ``path``, once every file it lists is there with its
+    size and checksum and no other file is; else ``CheckpointDamaged`` naming what differs."""
+    path = Path(path)
+    manifest_path = path / MANIFEST_FILE
+    if not manifest_path.is_file():
+        raise CheckpointDamaged(f"{path}: no {MANIFEST_FILE} (a checkpoint cut before it was complete)")
+    try:
+        manifest = json.loads(manifest_path.read_text())
+        expected = manifest["files"]
+    except (json.JSONDecodeError, KeyError, TypeError) as error:
+        raise CheckpointDamaged(f"{manifest_path}: unreadable ({error})") from None
+    for name, want in expected.items():
+        file = path / name
+        if not file.is_file():
+            raise CheckpointDamaged(f"{file}: missing (the manifest lists {want['bytes']} bytes)")
+        size = file.stat().st_size
+        if size != want["bytes"]:
+            raise CheckpointDamaged(f"{file}: {size} bytes, the manifest says {want['bytes']}")
+        if _sha256(file) != want["sha256"]:
+            raise CheckpointDamaged(f"{file}: its contents differ from the manifest's checksum")
+    extra = sorted(set(_file_names(path)) - set(expected))
+    if extra:
+        raise CheckpointDamaged(f"{path}: files the manifest does not list: {', '.join(extra[:5])}")
+    return manifest
+
+
+def _fsync_tree(directory: Path) -> None:
+    for path in directory.rglob("*"):
+        if path.is_file():
+            with path.open("rb+") as f:
+                os.fsync(f.fileno())
+
+
 def save_checkpoint(run_dir: Path, state: dict, replay_buffer) -> Path:
+    """Write, verify and swap in a new checkpoint; the one it replaces becomes ``checkpoint.previous``."""
     final, previous = (Path(run_dir) / name for name in CHECKPOINT_DIRS)
     staging = Path(run_dir) / "checkpoint.writing"
     if staging.exists():
         shutil.rmtree(staging)
     staging.mkdir(parents=True)
-    torch.save(state, staging / STATE_FILE)
+    torch.save({**state, MANIFEST_FILE: True}, staging / STATE_FILE)  # so that a deleted manifest is noticed
     replay_buffer.dumps(staging / "buffer")
+    _fsync_tree(staging)
+    manifest = {"epoch": state.get("epoch"), "episodes": _episode_counts(replay_buffer), "files": _files_of(staging)}
+    (staging / MANIFEST_FILE).write_text(json.dumps(manifest, indent=1) + "\n")
+    verify_checkpoint(staging)
+    torch.load(staging / STATE_FILE, weights_only=False)  # what a resume will read back, read back now
+    # Swap: at every moment at least one complete, verified checkpoint exists.
     if final.exists():
         if previous.exists():
             shutil.rmtree(previous)
         final.rename(previous)
     staging.rename(final)
-    if previous.exists():
-        shutil.rmtree(previous)
     return final
 
 
-def find_checkpoint(run_dir: Path) -> Path | None:
-    """The newest complete checkpoint of a run (a swap interrupted half-way leaves ``checkpoint.previous``)."""
-    for name in CHECKPOINT_DIRS:
-        path = Path(run_dir) / name
-        if (path / STATE_FILE).is_file():
-            return path
-    return None
+def find_checkpoint(run_dir: Path, fallback: bool = False) -> Path | None:
+    """The newest checkpoint of a run (``fallback``: the one before it), or None.
+
+    A swap interrupted half-way leaves only ``checkpoint.previous``: it is then the newest."""
+    present = [Path(run_dir) / name for name in CHECKPOINT_DIRS if (Path(run_dir) / name / STATE_FILE).is_file()]
+    if fallback:
+        return present[1] if len(present) > 1 else None
+    return present[0] if present else None
 
 
 def load_checkpoint(path: Path, replay_buffer) -> dict:
-    state = torch.load(Path(path) / STATE_FILE, weights_only=False)
-    replay_buffer.loads(Path(path) / "buffer")
+    """The checkpoint's state, its storages loaded into ``replay_buffer``, once both match its manifest."""
+    path = Path(path)
+    manifest = verify_checkpoint(path) if (path / MANIFEST_FILE).is_file() else None
+    try:
+        state = torch.load(path / STATE_FILE, weights_only=False)
+    except (RuntimeError, EOFError, OSError, ValueError, pickle.UnpicklingError) as error:  # what torch raises for a cut file
+        raise CheckpointDamaged(f"{path / STATE_FILE}: unreadable ({type(error).__name__}: {error})") from None
+    if manifest is None:
+        if state.get(MANIFEST_FILE):
+            raise CheckpointDamaged(f"{path}: {MANIFEST_FILE} is missing (this checkpoint was written with one)")
+        log.warning("%s has no %s (written before checkpoints had one): loaded unverified", path, MANIFEST_FILE)
+    replay_buffer.loads(path / "buffer")
+    if manifest is not None:
+        loaded = _episode_counts(replay_buffer)
+        if loaded != manifest["episodes"]:
+            raise CheckpointDamaged(f"{path / 'buffer'}: the storages hold {loaded} episodes, the manifest {manifest['episodes']}")
     return state
 
 

@@ -27,7 +27,7 @@ from torchrl_demoaug.tasks import TASKS, Task, make_task
 SHARED_ALGO_KEYS = {"name", "gamma", "lr_actor", "lr_critic", "tau", "target_update_every", "hidden", "critic_layer_norm", "norm_eps", "norm_clip"}
 ALGO_KEYS = {
     "ddpg": {"action_l2", "clip_target", "noise_sigma", "random_action_share", "bc_weight", "bc_q_filter",
-             "bc_half_life_env_steps"},
+             "bc_half_life_env_steps", "bc_pretrain_updates", "bc_pretrain_lr"},
     "td3": {"policy_noise", "noise_clip", "policy_delay", "noise_sigma", "random_action_share"},
     "sac": {"alpha_init", "lr_alpha"},
 }
@@ -36,6 +36,13 @@ NORMALIZER_GOALS = ("relabelled", "collected")  # buffer.normalizer_goals: as sa
 
 def validate(cfg: DictConfig) -> None:
     """Fail before any work starts, with a message that names the fix."""
+    for key in ("seed", "epochs", "video_every"):
+        value = cfg.get(key)
+        if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+            raise ValueError(f"{key}={value!r} must be an integer >= 0")
+    threads = cfg.get("torch_threads")
+    if threads is not None and (not isinstance(threads, int) or isinstance(threads, bool) or threads < 1):
+        raise ValueError(f"torch_threads={threads!r} must be null (one per core) or an integer >= 1")
     try:
         device = torch.device(cfg.device)
     except RuntimeError as error:
@@ -56,6 +63,13 @@ def validate(cfg: DictConfig) -> None:
     if every is not None and not (isinstance(every, int) and every >= 1):
         raise ValueError(f"algo.target_update_every={every} must be null (once per cycle, the paper's) or an integer >= 1")
     cloning_weight(cfg.algo.get("bc_weight", 0.0), cfg.algo.get("bc_half_life_env_steps"), 0)  # a half-life <= 0 fails here
+    pretrain = cfg.algo.get("bc_pretrain_updates", 0)
+    if not (isinstance(pretrain, int) and pretrain >= 0) or cfg.algo.get("bc_pretrain_lr", 1.0) <= 0:
+        raise ValueError(f"algo.bc_pretrain_updates={pretrain} must be an integer >= 0 and "
+                         f"algo.bc_pretrain_lr={cfg.algo.get('bc_pretrain_lr')} > 0")
+    if pretrain and cfg.demo.source in ("none", "generated_successes"):
+        raise ValueError(f"algo.bc_pretrain_updates={pretrain} clones the demo buffer, but demo.source="
+                         f"{cfg.demo.source} has none at the start: set it to 0 or choose demo=human")
     delay = cfg.algo.get("policy_delay", 1)
     if not (isinstance(delay, int) and delay >= 1):
         raise ValueError(f"algo.policy_delay={delay} must be an integer >= 1 (1: every update, 2: TD3's delay)")

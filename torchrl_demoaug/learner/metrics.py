@@ -1,31 +1,50 @@
 """Per-epoch metrics: a CSV file always, wandb (through torchrl's logger) when enabled,
-and the rule that ends a run early on them.
+the check a metrics file must pass to be filed as a record, and the rule that ends a
+run early on them.
 
-On resume the CSV is cut back to the checkpoint's epoch before anything is
-appended, so an epoch logged but not checkpointed before a crash is neither
-lost nor duplicated.
+Every checkpoint keeps its own copy of the rows: on resume ``metrics.csv`` is
+rewritten from it, so an epoch logged but not checkpointed before a crash is
+neither lost nor duplicated, and a file deleted, cut mid-row or overwritten
+since is repaired (and the repair logged).
 """
 
 from __future__ import annotations
 
 import csv
+import io
+import logging
+import math
 from pathlib import Path
+
+log = logging.getLogger(__name__)
+# What every row of every run holds (train.py writes them): the columns a record is read by.
+REQUIRED_COLUMNS = ("epoch", "eval_success", "train_success", "env_steps", "episodes", "wall_clock_s")
+FINITE_COLUMNS = ("epoch", "eval_success", "env_steps", "episodes", "wall_clock_s")  # train_success: nan where unknown (SB3)
 
 
 class MetricsCSV:
-    def __init__(self, path: Path, resume_after_epoch: int | None = None):
+    def __init__(self, path: Path, saved_rows: list[dict] | None = None):
+        """``saved_rows``: a resume's rows, from its checkpoint; None: a new run (any old file is replaced)."""
         self.path = Path(path)
-        self.rows: list[dict] = []
-        if resume_after_epoch is not None and self.path.exists():
-            with self.path.open() as f:
-                self.rows = [r for r in csv.DictReader(f) if int(r["epoch"]) <= resume_after_epoch]
-            self._rewrite()
-        elif self.path.exists():
-            self.path.unlink()
+        self.rows: list[dict] = [dict(row) for row in saved_rows or []]
+        if saved_rows is None:
+            self.path.unlink(missing_ok=True)
+            return
+        before = self._read_text()
+        self._rewrite()
+        if before != self._read_text():
+            log.warning("%s did not hold the checkpoint's %d epochs (%s): rewritten from the checkpoint's copy",
+                        self.path, len(self.rows), "absent" if before is None else "it differed")
 
     def log(self, row: dict) -> None:
         self.rows.append({k: row[k] for k in row})
         self._rewrite()
+
+    def _read_text(self) -> str | None:
+        try:
+            return self.path.read_bytes().decode("utf-8", errors="replace")
+        except FileNotFoundError:
+            return None
 
     def _rewrite(self) -> None:
         fields: list[str] = []
@@ -37,6 +56,52 @@ class MetricsCSV:
             writer.writeheader()
             writer.writerows(self.rows)
         tmp.replace(self.path)
+
+
+def read_metrics(path: Path, last_epoch: int | None = None) -> list[dict]:
+    """The rows of a run's ``metrics.csv`` once they are what train.py writes: the required
+    columns, a number (or empty) in every cell, one row per epoch from 0, and, given
+    ``last_epoch`` (the provenance's), up to that epoch; else ``ValueError`` naming the file,
+    the row and what is wrong."""
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+        reader = csv.DictReader(io.StringIO(text, newline=""))
+        rows, header = list(reader), reader.fieldnames or []
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a metrics file (not UTF-8 text)") from None
+    except csv.Error as error:
+        raise ValueError(f"{path}: not a CSV file ({error})") from None
+    missing = [column for column in REQUIRED_COLUMNS if column not in header]
+    if missing:
+        raise ValueError(f"{path}: lacks the column(s) {', '.join(missing)}")
+    if not rows:
+        raise ValueError(f"{path}: holds no epoch")
+    for line, row in enumerate(rows, start=2):
+        if None in row or any(value is None for value in row.values()):
+            raise ValueError(f"{path}, line {line}: {len(row) - (None in row)} cells where the header has {len(rows[0])}")
+        for key, value in row.items():
+            if value == "":
+                continue
+            try:
+                number = float(value)
+            except ValueError:
+                raise ValueError(f"{path}, line {line}: {key}={value!r} is not a number") from None
+            if key in FINITE_COLUMNS and not math.isfinite(number):
+                raise ValueError(f"{path}, line {line}: {key}={value}")
+        if any(row[key] == "" for key in FINITE_COLUMNS):
+            raise ValueError(f"{path}, line {line}: an empty {', '.join(k for k in FINITE_COLUMNS if row[k] == '')}")
+    epochs = [float(row["epoch"]) for row in rows]
+    if epochs != list(range(len(rows))):
+        raise ValueError(f"{path}: the epochs are {_span(epochs)}, not one row per epoch from 0")
+    if last_epoch is not None and len(rows) - 1 != last_epoch:
+        raise ValueError(f"{path}: its last epoch is {len(rows) - 1}, the provenance's is {last_epoch}")
+    return rows
+
+
+def _span(epochs: list[float]) -> str:
+    shown = ", ".join(f"{e:g}" for e in epochs[:6])
+    return shown + (", ..." if len(epochs) > 6 else "")
 
 
 def make_wandb_logger(cfg, run_dir: Path, run_id: str | None):

@@ -66,8 +66,11 @@ def refuse_resume_under_other_physics(run_dir: Path) -> None:
 
 
 class RunProvenance:
-    def __init__(self, run_dir: Path, device: str, resuming: bool, torch_threads: int, setup_s: float | None = None):
-        """``torch_threads``: the intra-op threads the updates run on (train.py collects on one and
+    def __init__(self, run_dir: Path, device: str, resuming: bool, torch_threads: int, setup_s: float | None = None,
+                 overrides: list[str] | None = None):
+        """Nothing is written until the first epoch of this stretch ends: a launch that fails before
+        then leaves the run's record as it was. ``overrides``: what a resume changed (train.py allows
+        the safe keys only). ``torch_threads``: the intra-op threads the updates run on (train.py collects on one and
         sets the updates' count per phase, so the process's count at any one moment would not tell).
         ``setup_s``: the seconds this stretch spent before its first epoch (making the demo buffer)."""
         self.path = Path(run_dir) / FILE
@@ -96,13 +99,13 @@ class RunProvenance:
                 "load_average_at_start": round(os.getloadavg()[0], 2),
                 "max_load_average": None,
                 "setup_s": None if setup_s is None else round(setup_s, 1),
+                "overrides": list(overrides or []),
                 "started": _now(),
                 "ended": None,
                 "first_epoch": None,
                 "last_epoch": None,
             }
         )
-        self._write()
 
     def epoch_done(self, epoch: int) -> None:
         segment = self.record["segments"][-1]
