@@ -141,6 +141,7 @@ def main(cfg: DictConfig) -> None:
 
     share = augmenter.successes / augmenter.attempts
     print(f"succeeded: {augmenter.successes} of {augmenter.attempts} attempts (share {share:.3f})")
+    print(f"failed: {augmenter.failures.summary() or 'none'}")
     print(
         f"speed: {episodes.batch_size[0] / elapsed:.1f} successful episodes/s, "
         f"{augmenter.attempts / elapsed:.1f} attempts/s, {augmenter.attempts * augmenter.n_steps / elapsed:.0f} env steps/s"

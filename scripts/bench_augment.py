@@ -5,6 +5,7 @@
     python scripts/bench_augment.py --tracking          # also the tracking choices against the authors'
     python scripts/bench_augment.py --attempts 64 --repeats 1   # quick look
     python scripts/bench_augment.py --demos stack --skip-speed  # one demo's shares
+    python scripts/bench_augment.py --attempts 512 --skip-speed --default-noise-only  # shares and why attempts fail
     python scripts/bench_augment.py --handover --demos stack --skip-shares --skip-speed  # pre-play hand-overs
 
 Prints markdown tables for docs/BENCHMARKS.md. Success share = successful
@@ -63,13 +64,13 @@ def _share(won: np.ndarray, where: np.ndarray) -> str:
     return f"{won[where].mean():.3f}" if where.any() else "-"
 
 
-def success_shares(demos: list[str], attempts: int, num_worlds: int, seed: int) -> None:
-    print("| demo | noise | attempts | success share |")
-    print("|---|---|---|---|")
+def success_shares(demos: list[str], attempts: int, num_worlds: int, seed: int, levels: dict = NOISE_LEVELS) -> None:
+    print("| demo | noise | attempts | success share | failed attempts by reason (demos/failures.py) |")
+    print("|---|---|---|---|---|")
     stack_notes = []
     for name in demos:
         demo = load_shipped(name)
-        for level, ranges in NOISE_LEVELS.items():
+        for level, ranges in levels.items():
             sim = TaskSimulation(make_task(demo.task), num_worlds=num_worlds, seed=seed)
             augmenter = DemoAugmenter(sim, demo, ranges, seed=seed)
             in_way, won = [], []
@@ -86,7 +87,7 @@ def success_shares(demos: list[str], attempts: int, num_worlds: int, seed: int) 
                     won.append(success)
             sim.close()
             share = augmenter.successes / augmenter.attempts
-            print(f"| {name} | {level} | {augmenter.attempts} | {share:.3f} |", flush=True)
+            print(f"| {name} | {level} | {augmenter.attempts} | {share:.3f} | {augmenter.failures.summary() or '-'} |", flush=True)
             if in_way:
                 (blocked, on_goal, at_start), won = np.concatenate(in_way).T, np.concatenate(won)
                 along = blocked & ~on_goal & ~at_start
@@ -221,6 +222,7 @@ def main() -> None:
     parser.add_argument("--demos", nargs="+", choices=list(SHIPPED_DEMOS), default=list(SHIPPED_DEMOS),
                         help="shipped demos whose shares to measure (default: all)")
     parser.add_argument("--skip-shares", action="store_true")
+    parser.add_argument("--default-noise-only", action="store_true", help="success shares at the default noise only")
     parser.add_argument("--skip-speed", action="store_true")
     parser.add_argument("--tracking", action="store_true", help="also compare the tracking choices with the authors'")
     parser.add_argument("--handover", action="store_true",
@@ -230,7 +232,9 @@ def main() -> None:
     args = parser.parse_args()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs\n")
     if not args.skip_shares:
-        success_shares(args.demos, args.attempts, args.num_worlds, args.seed)
+        default = next(level for level in NOISE_LEVELS if "(default)" in level)
+        levels = {default: NOISE_LEVELS[default]} if args.default_noise_only else NOISE_LEVELS
+        success_shares(args.demos, args.attempts, args.num_worlds, args.seed, levels)
     if args.tracking:
         tracking_variants(args.demos, args.attempts, args.num_worlds, args.seed)
     if args.handover:

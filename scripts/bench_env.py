@@ -32,8 +32,7 @@ import torch
 
 from torchrl_demoaug.envs import PandaEnv
 from torchrl_demoaug.envs.gym_env import GYM_IDS
-
-PANDA_GYM_IDS = {"push": "PandaPush-v3", "pick_and_place": "PandaPickAndPlace-v3", "stack": "PandaStack-v3"}
+from torchrl_demoaug.envs.panda_gym_transfer import PANDA_GYM_IDS
 
 
 class EpisodeBench:

@@ -18,6 +18,12 @@ Pre-play: ``--handover 10`` pre-plays every episode for n ~ U{0..T-1} steps and
 prints the policy's success by where it took over, in bands of 10 steps (where a
 reverse curriculum, ``preplay.curriculum``, stands).
 
+Transfer: ``--sim panda-gym`` also runs the policy in panda-gym's PyBullet task of the
+same name, zero-shot, the observation and action mapped as envs/panda_gym_transfer.py
+says; ``--save`` writes both scores to ``transfer.json`` (results.py files it):
+
+    python scripts/evaluate.py runs/pick_and_place/<run> --episodes 100 --sim panda-gym --save
+
 Exploration: ``--explore SIGMA SHARE`` scores the policy with Gaussian noise of
 SIGMA on its actions and SHARE of them uniformly random (the paper's 0.2 0.3):
 how often its own training episodes can succeed. With ``--handover`` also by step:
@@ -35,7 +41,7 @@ from omegaconf import OmegaConf
 
 from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.learner.checkpoint import load_run_policy
-from torchrl_demoaug.learner.evaluation import EVALUATION_FILE, evaluate_blocks, record_video
+from torchrl_demoaug.learner.evaluation import EVALUATION_FILE, TRANSFER_FILE, evaluate_blocks, record_video
 from torchrl_demoaug.learner.factories import make_panda_env
 
 
@@ -48,6 +54,9 @@ def main() -> None:
     parser.add_argument("--video", type=Path, default=None, help="write an mp4 of one episode here")
     parser.add_argument("--save", action="store_true",
                         help="write the result to <run_dir>/evaluation.json (results.py files it with the record)")
+    parser.add_argument("--sim", choices=["own", "panda-gym"], default="own",
+                        help="panda-gym: also in panda-gym's PyBullet task of the same name, zero-shot (the transfer extra); "
+                        "with --save, both scores go to <run_dir>/transfer.json")
     parser.add_argument("--perturb", nargs="+", default=None, metavar="SPEC",
                         help="robustness grid columns: presets (light, paper_hardware) or JSON mappings of ranges, "
                         "optionally named NAME=SPEC")
@@ -63,6 +72,8 @@ def main() -> None:
         parser.error(f"--episodes {args.episodes}: evaluate at least one episode")
     if not args.run_dir.is_dir():
         parser.error(f"{args.run_dir}: no such run directory")
+    if args.sim != "own" and (args.perturb or args.handover or args.explore):
+        parser.error("--sim panda-gym scores the deterministic policy alone: not with --perturb, --handover or --explore")
     if args.explore and args.perturb:
         parser.error("--explore scores the training behaviour; the robustness grid (--perturb) is of the deterministic policy")
     exploration = explore(args)
@@ -82,7 +93,9 @@ def main() -> None:
     if len(blocks) > 1:  # which part of a multi-block task fails
         names = ", ".join(f"{spec.name} {share:.3f}" for spec, share in zip(env.task.targets, blocks, strict=True))
         print(f"each block within {env.task.distance_threshold * 100:g} cm of its goal at the end: {names}")
-    if args.save:
+    if args.sim == "panda-gym":
+        transfer(args, policy, cfg, epoch, success, env.task)
+    elif args.save:
         result = {"episodes": args.episodes, "success": success, "seed": args.seed, "epoch": epoch,
                   "blocks": {spec.name: share for spec, share in zip(env.task.targets, blocks, strict=True)}}
         path = args.run_dir / EVALUATION_FILE
@@ -91,6 +104,19 @@ def main() -> None:
     if args.video:
         print("video:", record_video(make_panda_env(cfg, 1, args.seed), policy, args.video))
     env.close()
+
+
+def transfer(args, policy, cfg, epoch: int, own: float, task) -> None:
+    from torchrl_demoaug.envs.panda_gym_transfer import PANDA_GYM_IDS, panda_gym_success
+
+    other = panda_gym_success(policy, task, args.episodes, args.seed, cfg.env.gripper_action_scale)
+    print(f"\n| sim | episodes | success |\n|---|---|---|\n| this project's (MuJoCo) | {args.episodes} | {own:.3f} |\n"
+          f"| panda-gym {PANDA_GYM_IDS[task.name]} (PyBullet) | {args.episodes} | {other:.3f} |")
+    if args.save:
+        result = {"episodes": args.episodes, "seed": args.seed, "epoch": epoch, "own": own, "panda_gym": other}
+        path = args.run_dir / TRANSFER_FILE
+        path.write_text(json.dumps(result, indent=2) + "\n")
+        print("saved:", path)
 
 
 def explore(args):

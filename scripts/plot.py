@@ -32,6 +32,7 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from torchrl_demoaug.errors import one_line_errors
+from torchrl_demoaug.learner.evaluation import TRANSFER_FILE
 from torchrl_demoaug.learner.metrics import read_metrics
 
 SHARE_COLUMNS = ("eval_success", "train_success")
@@ -139,6 +140,20 @@ def final_policies(runs) -> list[str]:
             lines.append(f"| {name} | {seed} | {int(columns['env_steps'][-1]):,} | {columns['wall_clock_s'][-1] / 60:.1f} "
                          f"| {setup} | {load} | {evaluation['success']:.3f} ({evaluation['episodes']}) "
                          f"| {provenance.get('stop_reason') or provenance['status']} |")
+    return lines if len(lines) > 2 else []
+
+
+def transfer_table(runs) -> list[str]:
+    """Per seed whose record holds ``transfer.json`` (``evaluate.py --sim panda-gym --save``): its final
+    policy's success in this project's sim and zero-shot in panda-gym's task, over the same count of episodes."""
+    lines = ["| experiment | seed | episodes | this project's sim (MuJoCo) | panda-gym (PyBullet) |", "|---|---|---|---|---|"]
+    for name, seeds in sorted(runs.items()):
+        for columns in seeds:
+            path = columns["record"] / TRANSFER_FILE
+            if path.is_file():
+                transfer = json.loads(path.read_text())
+                seed = OmegaConf.load(columns["record"] / "train_config.yaml").seed
+                lines.append(f"| {name} | {seed} | {transfer['episodes']} | {transfer['own']:.3f} | {transfer['panda_gym']:.3f} |")
     return lines if len(lines) > 2 else []
 
 
@@ -263,10 +278,10 @@ def main() -> None:
     if args.per_seed:
         print()
         print("\n".join(per_seed_thresholds(runs, args.per_seed)))
-    finals = final_policies(runs)
-    if finals:
-        print()
-        print("\n".join(finals))
+    for table in (final_policies(runs), transfer_table(runs)):
+        if table:
+            print()
+            print("\n".join(table))
     if reference is not None:
         print(f"\n{args.reference_label}: seed mean first >= {args.threshold:.0%} after "
               f"{first_reaching(reference, args.threshold)}")

@@ -7,7 +7,8 @@ A record is ``results/<task>/<experiment>/seed<k>/`` with the run's
 ``provenance.json`` (code, command, machine, time) and, for a run that
 read a demo buffer made beforehand (``demo.buffer``), that buffer's
 ``demo_buffer.json`` (what it was augmented from, how, its success share) and,
-when ``scripts/evaluate.py --save`` scored its final policy, ``evaluation.json``;
+when ``scripts/evaluate.py --save`` scored its final policy, ``evaluation.json`` (and with
+``--sim panda-gym``, ``transfer.json``);
 never its checkpoint, buffer or videos. A run that has not ended on its own (still running, or
 killed with the session) is filed with status "cut"; ``scripts/plot.py``
 leaves cut records out of figures and tables unless asked.
@@ -26,7 +27,7 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from torchrl_demoaug.errors import one_line_errors
-from torchrl_demoaug.learner.evaluation import EVALUATION_FILE
+from torchrl_demoaug.learner.evaluation import EVALUATION_FILE, TRANSFER_FILE
 from torchrl_demoaug.learner.metrics import read_metrics
 
 RECORD_FILES = ("metrics.csv", "train_config.yaml")
@@ -44,9 +45,10 @@ def demo_buffer_metadata(run_dir: Path) -> Path | None:
     return metadata
 
 
-def final_evaluation(run_dir: Path) -> Path | None:
-    """The run's ``evaluation.json`` (``evaluate.py --save``), if it scored the run's last epoch; a stale one is refused."""
-    path = run_dir / EVALUATION_FILE
+def final_evaluation(run_dir: Path, name: str = EVALUATION_FILE) -> Path | None:
+    """The run's ``evaluation.json`` or ``transfer.json`` (``evaluate.py --save``), if it scored the
+    run's last epoch; a stale one is refused."""
+    path = run_dir / name
     if not path.is_file():
         return None
     last_epoch = int(float(read_metrics(run_dir / "metrics.csv")[-1]["epoch"]))
@@ -76,7 +78,7 @@ def file_record(run_dir: Path, into: Path, replace: bool = False) -> tuple[Path,
     last_epochs = [segment["last_epoch"] for segment in provenance["segments"] if segment.get("last_epoch") is not None]
     read_metrics(run_dir / "metrics.csv", last_epochs[-1] if last_epochs else None)  # raises naming what is wrong
     demo_metadata = demo_buffer_metadata(run_dir)
-    evaluation = final_evaluation(run_dir)
+    evaluations = [path for path in (final_evaluation(run_dir, name) for name in (EVALUATION_FILE, TRANSFER_FILE)) if path]
     if provenance["status"] != "complete":
         provenance["status"] = "cut"
     target = record_dir(run_dir, into)
@@ -92,8 +94,8 @@ def file_record(run_dir: Path, into: Path, replace: bool = False) -> tuple[Path,
         shutil.copy2(run_dir / name, staging / name)
     if demo_metadata is not None:
         shutil.copy2(demo_metadata, staging / DEMO_BUFFER_FILE)
-    if evaluation is not None:
-        shutil.copy2(evaluation, staging / EVALUATION_FILE)
+    for evaluation in evaluations:
+        shutil.copy2(evaluation, staging / evaluation.name)
     (staging / "provenance.json").write_text(json.dumps(provenance, indent=2) + "\n")
     if target.exists():
         shutil.rmtree(target)

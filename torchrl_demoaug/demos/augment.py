@@ -20,6 +20,7 @@ from tensordict import TensorDict
 
 from torchrl_demoaug.demos.buffer import load_demo_buffer, save_demo_buffer
 from torchrl_demoaug.demos.convert import episode_to_demonstration
+from torchrl_demoaug.demos.failures import FailureReport, failure_reasons
 from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import AUTHORS_NOISE, NoiseRanges, OUNoise, Rngs
 from torchrl_demoaug.envs.core import Observation, TaskSimulation
@@ -220,6 +221,11 @@ class DemoAugmenter:
         )
         self.attempts = 0
         self.successes = 0
+        self.failures = FailureReport()
+        # The step from which the path serves each block (stack: the top block from "switch" on).
+        block_of_step, _ = _segment_plan(demo, _frames_for_steps(demo.n_frames, self.n_steps))
+        self._first_step_of_block = np.array([np.flatnonzero(block_of_step == k)[0] if (block_of_step == k).any()
+                                              else 0 for k in range(len(demo.object_starts))])
 
     def run_batch(self) -> tuple[TensorDict, np.ndarray]:
         """One episode in every world: ``(episodes [N, T], success [N])``."""
@@ -241,6 +247,9 @@ class DemoAugmenter:
         success = obs.is_success & ~unstable
         self.attempts += n
         self.successes += int(success.sum())
+        self.failures.add(*failure_reasons(
+            np.stack([o.achieved_goal for o in observations], 1).reshape(n, steps + 1, -1, 3),
+            sim.goals, success, unstable, sim.task.distance_threshold, self._first_step_of_block))
         return stack_episodes(observations, actions, rewards), success
 
     def _reset_all(self) -> Observation:
@@ -298,6 +307,7 @@ class DemoAugmenter:
             "max_scale": MAX_SCALE,
             "attempts": self.attempts,
             "successes": self.successes,
+            "failures": self.failures.as_dict(),
         }
 
 

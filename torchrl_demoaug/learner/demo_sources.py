@@ -71,7 +71,8 @@ def _augment(demo, make_sim: MakeSimulation, cfg, seed: int) -> TensorDict:
     # A bar: a paper-sized buffer is minutes of physics before the first training step.
     with tqdm(total=cfg.n_episodes, unit="episode", desc="augmenting the demo") as bar:
         episodes = augmenter.collect(cfg.n_episodes, progress=bar.update)
-    log.info("augmented %d demo episodes: %d of %d attempts succeeded", len(episodes), augmenter.successes, augmenter.attempts)
+    log.info("augmented %d demo episodes: %d of %d attempts succeeded; failed: %s", len(episodes), augmenter.successes,
+             augmenter.attempts, augmenter.failures.summary() or "none")
     sim.close()
     return episodes
 

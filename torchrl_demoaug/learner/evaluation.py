@@ -11,6 +11,7 @@ import torch
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 EVALUATION_FILE = "evaluation.json"  # a run's final policy scored by scripts/evaluate.py --save, filed with its record
+TRANSFER_FILE = "transfer.json"  # ... and in a second simulator (evaluate.py --sim panda-gym --save), filed likewise
 
 
 @torch.no_grad()

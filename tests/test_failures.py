@@ -1,0 +1,51 @@
+"""Every failed augmented attempt gets a reason (demos/failures.py), told from the blocks' path."""
+
+import numpy as np
+
+from torchrl_demoaug.demos.failures import FailureReport, failure_reasons
+
+T, Z = 10, 0.02  # steps, a block resting on the table
+
+
+def path(start, end, lift=0.0, steps=T):
+    """A block moved in a straight line from ``start`` to ``end``, raised by ``lift`` mid-way."""
+    s = np.linspace(0.0, 1.0, steps + 1)[:, None]
+    points = (1 - s) * np.asarray(start, float) + s * np.asarray(end, float)
+    points[:, 2] += lift * np.sin(np.pi * s[:, 0])
+    return points
+
+
+def reasons_of(*blocks, goals, unstable=False, later=None, threshold=0.05):
+    positions = np.stack(blocks, axis=1)[None]  # [1, T+1, n_obj, 3]
+    goals = np.asarray(goals, float)[None]
+    final = np.linalg.norm(positions[0, -1] - goals[0], axis=-1)
+    success = np.array([bool((final < threshold).all()) and not unstable])  # as the augmenter counts it
+    return failure_reasons(positions, goals, success, np.array([unstable]), threshold, later)
+
+
+def test_each_failure_is_told_apart():
+    goal = [0.1, 0.0, Z]
+    assert reasons_of(path([0, 0, Z], goal), goals=[goal])[0] == []  # a success has no reason
+    assert reasons_of(path([0, 0, Z], goal), goals=[goal], unstable=True)[0] == ["physics unstable"]
+    assert reasons_of(path([0, 0, Z], [0, 0, Z]), goals=[goal])[0] == ["block never moved"]
+    dropped, _ = reasons_of(path([0, 0, Z], [0.03, 0, Z], lift=0.1), goals=[[0.1, 0.0, 0.2]])
+    assert dropped == ["block dropped"]
+    missed, by = reasons_of(path([0, 0, Z], [0.18, 0, Z]), goals=[goal])
+    assert missed == ["goal missed"] and np.isclose(by[0], 0.08 - 0.05)
+    # Stack: the top block (served from step 5 on) pushed aside while the bottom one is carried.
+    bottom, top = path([0, 0, Z], [0.2, 0, Z]), path([0.1, 0, Z], [0.1, 0.05, Z])
+    hit, _ = reasons_of(bottom, top, goals=[[0.2, 0, Z], [0.2, 0, 3 * Z]], later=[0, 5])
+    assert hit == ["other block hit"]
+    # ... but the top block dropping 4 cm as the episode starts (panda-gym's start) is not a hit.
+    falling = np.repeat([[0.1, 0.1, Z]], T + 1, axis=0)
+    falling[0, 2] = 3 * Z
+    assert reasons_of(bottom, falling, goals=[[0.2, 0, Z], [0.2, 0, 3 * Z]], later=[0, 5])[0] == ["block never moved"]
+
+
+def test_the_report_sums_the_reasons():
+    report = FailureReport()
+    report.add(["goal missed", "other block hit", "goal missed"], np.array([0.01, 0.0, 0.03]))
+    report.add(["other block hit"], np.array([0.0]))
+    assert report.as_dict() == {"other block hit": 2, "goal missed": 2}
+    assert report.summary() == "other block hit 2, goal missed 2 (median 2.0 cm beyond)"
+    assert FailureReport().summary() == ""

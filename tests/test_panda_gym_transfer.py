@@ -1,0 +1,51 @@
+"""The policy's view of panda-gym's tasks (envs/panda_gym_transfer.py): the mapped observation
+holds each field where the project's layout puts it, and the mapped action moves the arm as
+the project's does. A policy written against the project's layout must work there unchanged."""
+
+import numpy as np
+import pytest
+import torch
+from tensordict.nn import TensorDictModule
+
+from torchrl_demoaug.envs.layout import EE_POSITION, block_position
+from torchrl_demoaug.envs.panda_gym_transfer import (
+    make_panda_gym_env,
+    panda_gym_action,
+    panda_gym_episode,
+    project_observation,
+)
+from torchrl_demoaug.tasks import make_task
+
+pytest.importorskip("panda_gym")
+
+
+def test_a_blocked_gripper_is_seen_closed_and_its_action_dropped():
+    observation = np.arange(18.0)  # panda-gym push: ee (6), then the block (12)
+    mapped = project_observation(observation, blocked_gripper=True)
+    assert mapped.shape == (19,) and mapped[6] == 0.0
+    assert np.array_equal(mapped[block_position(0)], observation[6:9])
+    assert np.array_equal(project_observation(np.arange(19.0), blocked_gripper=False), np.arange(19.0))
+    assert np.array_equal(panda_gym_action(np.array([0.1, 0.2, 0.3, 1.0]), True, 0.3), [0.1, 0.2, 0.3])
+    assert np.allclose(panda_gym_action(np.array([0.1, 0.2, 0.3, 1.0]), False, 0.3), [0.1, 0.2, 0.3, 0.3])
+
+
+class HoverOverBlock(torch.nn.Module):
+    """Moves the end effector to 5 cm above block 0, read from the project's layout."""
+
+    def forward(self, observation, desired_goal):
+        error = observation[..., block_position(0)] + torch.tensor([0.0, 0.0, 0.05]) - observation[..., EE_POSITION]
+        return torch.cat([(10 * error).clamp(-1, 1), torch.ones_like(error[..., :1])], -1)
+
+
+@pytest.mark.parametrize("task_name", ["push", "pick_and_place"])
+def test_a_policy_of_the_projects_layout_acts_in_panda_gym(task_name):
+    task = make_task(task_name)
+    policy = TensorDictModule(HoverOverBlock(), in_keys=["observation", "desired_goal"], out_keys=["action"])
+    env = make_panda_gym_env(task)
+    try:
+        for seed in range(3):
+            last = panda_gym_episode(env, policy, task, seed, gripper_action_scale=0.3)
+            ee, block = last["observation"][:3], last["achieved_goal"]
+            assert np.linalg.norm(ee - (block + [0.0, 0.0, 0.05])) < 0.01, (seed, ee, block)
+    finally:
+        env.close()

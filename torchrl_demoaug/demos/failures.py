@@ -1,0 +1,91 @@
+"""Why an augmented attempt failed: one reason per failed episode, so that a user sees what
+makes a recording weak and what to record differently (docs/DEMOS.md, "Failed attempts").
+
+Reasons, the first that applies, from the episode's block positions:
+
+- ``physics unstable``: the simulation had to reset the world mid-episode;
+- ``other block hit``: a block that the path reaches only later (stack: the top block,
+  before the hand turns to it) was moved more than ``MOVED`` across the table while
+  another was carried;
+- ``block never moved``: a block that had to move to its goal was never moved more than
+  ``MOVED`` across the table (the fingers or the push missed it);
+- ``block dropped``: a block lifted more than ``LIFTED`` off the table ends back on it,
+  away from its goal;
+- ``goal missed``: the blocks were moved but one ends farther than the task's distance
+  from its goal (by how much is summed apart).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from torchrl_demoaug.tasks.base import CUBE_HALF_SIZE
+
+MOVED = 0.02  # metres moved across the table that count as "moved" (across: stack's top block drops 4 cm as it starts)
+LIFTED = 0.02  # metres above resting on the table that count as "lifted"
+REASONS = ("physics unstable", "other block hit", "block never moved", "block dropped", "goal missed")
+
+
+@dataclass
+class FailureReport:
+    """Counts of failed attempts by reason, and by how much the goal was missed."""
+
+    counts: Counter = field(default_factory=Counter)
+    missed_by: list[float] = field(default_factory=list)  # metres beyond the goal, per "goal missed"
+
+    def add(self, reasons: list[str], missed_by: np.ndarray) -> None:
+        self.counts.update(reasons)
+        self.missed_by += [float(d) for d, r in zip(missed_by, reasons, strict=True) if r == "goal missed"]
+
+    def summary(self) -> str:
+        """E.g. ``other block hit 40, goal missed 12 (median 2.1 cm beyond)``; "" when none failed."""
+        parts = []
+        for reason in REASONS:
+            if self.counts[reason]:
+                text = f"{reason} {self.counts[reason]}"
+                if reason == "goal missed":
+                    text += f" (median {100 * float(np.median(self.missed_by)):.1f} cm beyond)"
+                parts.append(text)
+        return ", ".join(parts)
+
+    def as_dict(self) -> dict:
+        return {reason: self.counts[reason] for reason in REASONS if self.counts[reason]}
+
+
+def failure_reasons(positions: np.ndarray, goals: np.ndarray, success: np.ndarray, unstable: np.ndarray,
+                    threshold: float, later_blocks_from: np.ndarray | None = None) -> tuple[list[str], np.ndarray]:
+    """The reason of every failed episode, and how far beyond ``threshold`` its worst block ended.
+
+    ``positions [N, T+1, n_obj, 3]``: the blocks over the episode; ``goals [N, n_obj, 3]``;
+    ``success``, ``unstable [N]``; ``later_blocks_from [n_obj]``: per block, the first step at
+    which the path turns to it (0 for blocks handled from the start; None: all 0)."""
+    n, steps, n_obj = positions.shape[0], positions.shape[1], positions.shape[2]
+    later = np.zeros(n_obj, dtype=np.int64) if later_blocks_from is None else np.asarray(later_blocks_from)
+    start = positions[:, 0]
+    displacement = np.linalg.norm(positions[..., :2] - start[:, None, :, :2], axis=-1)  # across the table: [N, T+1, n_obj]
+    final_distance = np.linalg.norm(positions[:, -1] - goals, axis=-1)  # [N, n_obj]
+    needs_moving = np.linalg.norm(start - goals, axis=-1) >= threshold
+    lifted = (positions[..., 2] > CUBE_HALF_SIZE + LIFTED).any(1)
+    back_on_table = positions[:, -1, :, 2] < CUBE_HALF_SIZE + LIFTED / 2
+    reasons, missed_by = [], np.zeros(n)
+    for i in range(n):
+        if success[i]:
+            continue
+        early_moved = [k for k in range(n_obj) if later[k] > 0 and (displacement[i, : min(later[k], steps), k] > MOVED).any()]
+        away = final_distance[i] >= threshold
+        if unstable[i]:
+            reason = "physics unstable"
+        elif early_moved:
+            reason = "other block hit"
+        elif (needs_moving[i] & away & (displacement[i].max(0) <= MOVED)).any():
+            reason = "block never moved"
+        elif (lifted[i] & back_on_table[i] & away).any():
+            reason = "block dropped"
+        else:
+            reason = "goal missed"
+        missed_by[i] = max(0.0, float(final_distance[i].max()) - threshold)
+        reasons.append(reason)
+    return reasons, missed_by[~success]
