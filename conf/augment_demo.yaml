@@ -31,6 +31,7 @@ tracking:                   # eq. 4: action = gain * (target - [ee, width]) + no
   position_gain: 10.0       # the authors'
   gripper_gain: 10.0        # the authors' 0.7 gives no grip in our gripper
   gripper_delay: 2          # steps the width target lags the position target
+  clearance: 0.0            # stack: > 0 bends the bottom block's drag this far around the top block (0: the paper's straight drag)
 out_dir: outputs/demo_buffers/${task}   # the buffer goes here; the preview beside it
 preview:
   paths: 20                 # generated paths drawn next to the recorded one (0: no plot)

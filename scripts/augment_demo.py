@@ -125,7 +125,8 @@ def main(cfg: DictConfig) -> None:
     sim = TaskSimulation(task, cfg.num_worlds, cfg.seed, cfg.num_threads, cfg.gripper_action_scale)
     track = cfg.tracking
     gains = np.array([track.position_gain] * 3 + [track.gripper_gain])
-    augmenter = DemoAugmenter(sim, demo, noise, seed=cfg.seed, gains=gains, gripper_delay=track.gripper_delay)
+    augmenter = DemoAugmenter(sim, demo, noise, seed=cfg.seed, gains=gains, gripper_delay=track.gripper_delay,
+                              clearance=track.clearance)
     print(f"demo: {demo.source.get('file', demo.source.get('kind'))} ({demo.n_frames} waypoints), task {cfg.task}")
 
     start = time.perf_counter()

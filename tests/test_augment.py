@@ -391,3 +391,22 @@ def test_cli_writes_buffer_and_preview(tmp_path, capsys, load_script):
     episodes, metadata = load_demo_buffer(tmp_path / "buffer")
     assert list(episodes.batch_size) == [3, 50] and metadata["successes"] >= 3
     assert (tmp_path / "preview_paths.png").stat().st_size > 0 and (tmp_path / "preview.mp4").stat().st_size > 0
+
+
+def test_the_stack_drag_bends_around_a_top_block_on_its_line():
+    from torchrl_demoaug.demos.augment import rescale
+    from torchrl_demoaug.demos.oculus import load_shipped
+
+    demo = load_shipped("stack")
+    # The top block right on the bottom block's straight line to its goal, and one well off it.
+    starts = np.array([[[0.1, -0.1, 0.02], [0.0, -0.05, 0.06]], [[0.1, -0.1, 0.02], [0.1, 0.1, 0.06]]])
+    goals = np.array([[[-0.1, 0.0, 0.02], [-0.1, 0.0, 0.06]]] * 2)
+    straight = rescale(demo, starts, goals, 100)
+    bent = rescale(demo, starts, goals, 100, clearance=0.07)
+    drag = slice(15, 35)  # the steps the hand drags the bottom block (frames ~150-300 of 877)
+    top = starts[0, 1, :2]
+    assert np.linalg.norm(straight[0, drag, :2] - top, axis=-1).min() < 0.02  # straight: through the top block
+    assert np.linalg.norm(bent[0, drag, :2] - top, axis=-1).min() > 0.06      # bent: round it
+    assert np.array_equal(bent[1], straight[1])  # a top block off the line: the path as rescaled
+    assert np.allclose(bent[0, [0, -1]], straight[0, [0, -1]]) and np.array_equal(bent[0, 40:], straight[0, 40:])
+    assert np.array_equal(bent[..., 2:], straight[..., 2:])  # heights and widths untouched

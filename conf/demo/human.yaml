@@ -13,3 +13,4 @@ tracking:
   # eq. 4's gain on (target - ee position); 20 keeps a third more stack attempts
   # (docs/BENCHMARKS.md, tracking choices), not the paper presets' buffers.
   position_gain: 10.0
+  clearance: 0.0  # stack: > 0 bends the drag of the bottom block around the top one (demos/augment.py detour)

@@ -8,6 +8,7 @@ noise:
   theta: [0.1, 0.5]
   process: authors
 tracking:
+  clearance: 0.0  # as the demo buffer's (conf/demo/human.yaml)
   position_gain: 10.0  # of the follower that drives the pre-played steps (conf/demo/human.yaml says why 20)
 # Reverse curriculum (not the paper's; learner/preplay.py ReverseCurriculum): null keeps
 # n ~ U{0..T-1} throughout; otherwise {start, step, success}: the first floor of n and its

@@ -61,6 +61,12 @@ GRIPPER_DELAY_STEPS = 2
 AUTHORS_GAINS = 10.0 * np.array([1.0, 1.0, 1.0, 0.07])
 TRACKING_GAINS = 10.0 * np.array([1.0, 1.0, 1.0, 1.0])
 DEFAULT_POSITION_GAIN = float(TRACKING_GAINS[0])
+# A recorded width below this holds the block (the fingers stop on a 4 cm block; the recording
+# commands 0). The detour around the top block eases back over this share of the drag beyond
+# where it passes the block, and fades in and out over this share of the drag's ends.
+CLOSED_WIDTH = 0.01
+DETOUR_WIDTH = 0.35
+DETOUR_ENDS = 0.15
 
 
 def tracking_gains(position_gain: float = DEFAULT_POSITION_GAIN) -> np.ndarray:
@@ -119,6 +125,46 @@ def _segment_plan(demo: Demonstration, frames: np.ndarray) -> tuple[np.ndarray, 
     return block, rescaled
 
 
+def detour(demo: Demonstration, frames: np.ndarray, position: np.ndarray, object_starts: np.ndarray,
+           clearance: float) -> np.ndarray:
+    """``position [N, S, 3]`` with stack's drag bent around the top block: the recording drags the
+    bottom block along the table to its goal, through the top block wherever the task put it near
+    that line (docs/BENCHMARKS.md). Where the drag passes the top block's centre closer than
+    ``clearance``, the hand's path is pushed sideways, away from the top block, by what is
+    missing, most where it passes the block and not at all at the drag's ends (its start and goal
+    stay as the rescale put them). Other tasks: unchanged."""
+    if demo.task != "stack" or clearance <= 0:
+        return position
+    closed = np.flatnonzero(demo.waypoints[: demo.segments["switch"], 3] < CLOSED_WIDTH)
+    if len(closed) < 2:
+        return position
+    carry = (frames >= closed[0]) & (frames <= closed[-1])
+    if carry.sum() < 2:
+        return position
+    path = position[:, carry, :2]  # [N, C, 2]
+    steps = np.linalg.norm(np.diff(path, axis=1), axis=-1)
+    progress = np.concatenate([np.zeros((len(path), 1)), np.cumsum(steps, axis=1)], axis=1)
+    progress /= np.maximum(progress[:, -1:], 1e-9)
+    start, end, top = path[:, 0], path[:, -1], object_starts[:, 1, :2]
+    along = end - start
+    closest = np.linalg.norm(path - top[:, None], axis=-1).argmin(1)  # where the drag passes the top block
+    worlds = np.arange(len(path))
+    u = progress[worlds, closest]
+    # Sideways: across the drag's overall direction, on the side of the top block it already passes.
+    normal = np.stack([-along[:, 1], along[:, 0]], -1) / np.maximum(np.linalg.norm(along, axis=-1, keepdims=True), 1e-9)
+    across = ((path[worlds, closest] - top) * normal).sum(-1)
+    direction = np.where(across[:, None] < 0, -normal, normal)
+    shift = np.maximum(clearance - np.abs(across), 0.0)
+    # Fully aside while within ``clearance`` of the block along the drag, easing back over DETOUR_WIDTH.
+    length = np.maximum(np.linalg.norm(along, axis=-1, keepdims=True), 1e-9)
+    beyond = np.maximum(np.abs(progress - u[:, None]) - clearance / length, 0.0)
+    bump = 0.5 * (1 + np.cos(np.pi * np.minimum(1.0, beyond / DETOUR_WIDTH)))
+    bump *= np.minimum(1.0, np.minimum(progress, 1.0 - progress) / DETOUR_ENDS)  # the drag's ends stay put
+    bent = position.copy()
+    bent[:, carry, :2] += (shift[:, None] * bump)[..., None] * direction[:, None]
+    return bent
+
+
 def rescale(
     demo: Demonstration,
     object_starts: np.ndarray,
@@ -127,19 +173,21 @@ def rescale(
     *,
     max_scale: float = MAX_SCALE,
     gripper_delay: int = GRIPPER_DELAY_STEPS,
+    clearance: float = 0.0,
 ) -> np.ndarray:
     """Per-step targets ``[N, n_steps, 4]`` (ee x, y, z, gripper width) for N new episodes.
 
     ``object_starts``, ``goals``: ``[N, n_obj, 3]``. The position targets are
     the rescaled waypoints (eq. 1-3, one map per segment); the width target of
     step t is the recorded width of step ``t - gripper_delay`` (never rescaled).
+    ``clearance`` > 0 bends stack's drag around the top block (``detour``; 0, the paper's: straight).
     """
     a, b = axis_maps(demo, object_starts, goals, max_scale)
     frames = _frames_for_steps(demo.n_frames, n_steps)
     block, rescaled = _segment_plan(demo, frames)
     recorded = demo.waypoints[frames, :3]  # [S, 3]
     mapped = a[:, block] * recorded + b[:, block]  # [N, S, 3]
-    position = np.where(rescaled, mapped, recorded)
+    position = detour(demo, frames, np.where(rescaled, mapped, recorded), object_starts, clearance)
     width_frames = frames[np.maximum(np.arange(n_steps) - gripper_delay, 0)]
     width = np.broadcast_to(demo.waypoints[width_frames, 3], (len(a), n_steps))
     return np.concatenate([position, width[..., None]], axis=-1)
@@ -169,8 +217,12 @@ class DemoFollower:
         rng: Rngs,
         gains: np.ndarray = TRACKING_GAINS,
         gripper_delay: int = GRIPPER_DELAY_STEPS,
+        clearance: float = 0.0,
     ):
+        if clearance < 0:
+            raise ValueError(f"tracking.clearance must be >= 0 metres, got {clearance}")
         self.demo = demo
+        self.clearance = clearance
         self.n_steps = n_steps
         self.gains = np.asarray(gains, dtype=np.float64)
         self.gripper_delay = gripper_delay
@@ -181,7 +233,8 @@ class DemoFollower:
         """New episodes in the worlds of ``mask`` (all if None); ``object_starts``, ``goals`` ``[N, n_obj, 3]`` of ALL worlds."""
         worlds = slice(None) if mask is None else np.flatnonzero(mask)
         self.targets[worlds] = rescale(
-            self.demo, object_starts[worlds], goals[worlds], self.n_steps, gripper_delay=self.gripper_delay
+            self.demo, object_starts[worlds], goals[worlds], self.n_steps, gripper_delay=self.gripper_delay,
+            clearance=self.clearance,
         )
         self.noise.reset(mask)
 
@@ -209,6 +262,7 @@ class DemoAugmenter:
         seed: int | None = None,
         gains: np.ndarray = TRACKING_GAINS,
         gripper_delay: int = GRIPPER_DELAY_STEPS,
+        clearance: float = 0.0,
     ):
         if demo.task != sim.task.name:
             raise ValueError(f"a {demo.task!r} demonstration cannot drive the {sim.task.name!r} task")
@@ -217,7 +271,7 @@ class DemoAugmenter:
         self.noise = noise
         self.n_steps = sim.task.max_episode_steps
         self.follower = DemoFollower(
-            demo, sim.num_worlds, self.n_steps, noise, np.random.default_rng(seed), gains, gripper_delay
+            demo, sim.num_worlds, self.n_steps, noise, np.random.default_rng(seed), gains, gripper_delay, clearance
         )
         self.attempts = 0
         self.successes = 0
@@ -304,6 +358,7 @@ class DemoAugmenter:
             "noise": self.noise.as_dict(),
             "tracking_gains": self.follower.gains.tolist(),
             "gripper_delay_steps": self.follower.gripper_delay,
+            "clearance": self.follower.clearance,
             "max_scale": MAX_SCALE,
             "attempts": self.attempts,
             "successes": self.successes,

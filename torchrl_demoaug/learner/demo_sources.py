@@ -60,6 +60,11 @@ def position_gain_of(cfg) -> float:
     return float(cfg.get("tracking", {}).get("position_gain", DEFAULT_POSITION_GAIN))
 
 
+def clearance_of(cfg) -> float:
+    """How far a ``demo`` or ``preplay`` config bends stack's drag around the top block (configs saved before the option: 0)."""
+    return float(cfg.get("tracking", {}).get("clearance", 0.0))
+
+
 def tracking_gains_of(cfg):
     """The follower's gains of a ``demo`` or ``preplay`` config (``tracking.position_gain``)."""
     return tracking_gains(position_gain_of(cfg))
@@ -67,7 +72,8 @@ def tracking_gains_of(cfg):
 
 def _augment(demo, make_sim: MakeSimulation, cfg, seed: int) -> TensorDict:
     sim = make_sim(cfg.num_worlds, seed)
-    augmenter = DemoAugmenter(sim, demo, NoiseRanges.from_config(cfg.noise), seed=seed, gains=tracking_gains_of(cfg))
+    augmenter = DemoAugmenter(sim, demo, NoiseRanges.from_config(cfg.noise), seed=seed, gains=tracking_gains_of(cfg),
+                              clearance=clearance_of(cfg))
     # A bar: a paper-sized buffer is minutes of physics before the first training step.
     with tqdm(total=cfg.n_episodes, unit="episode", desc="augmenting the demo") as bar:
         episodes = augmenter.collect(cfg.n_episodes, progress=bar.update)

@@ -40,6 +40,7 @@ class PrePlay(Transform):
         noise: NoiseRanges | None = None,
         seed: int | None = None,
         gains: np.ndarray = TRACKING_GAINS,
+        clearance: float = 0.0,
     ):
         super().__init__(in_keys=[], out_keys=["preplay"])
         if not 0.0 <= share <= 1.0:
@@ -47,7 +48,8 @@ class PrePlay(Transform):
         self.share = share
         self.episode_steps = episode_steps
         self.rng = self._stream(seed)
-        self.follower = DemoFollower(demo, num_worlds, episode_steps, noise or NoiseRanges(), self.rng, gains)
+        self.follower = DemoFollower(demo, num_worlds, episode_steps, noise or NoiseRanges(), self.rng, gains,
+                                     clearance=clearance)
         self.n_objects = demo.object_starts.shape[0]
         self.min_steps = 0  # the shortest pre-play drawn (a ReverseCurriculum's floor) ...
         self.max_steps = episode_steps - 1  # ... and the longest (its judge's band)
