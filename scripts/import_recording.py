@@ -39,7 +39,7 @@ CONF = Path(__file__).resolve().parents[1] / "conf" / "import_recording.yaml"
 
 
 def success_share(demo: Demonstration, attempts: int, scale: float, process: str, seed: int) -> tuple[int, int]:
-    """(successes, attempts) of the augmentation, measured as scripts/parity_checks.py does (64 worlds)."""
+    """(successes, attempts) of the augmentation, measured as benchmarks/parity_checks.py does (64 worlds)."""
     sim = TaskSimulation(make_task(demo.task), num_worlds=64, seed=seed, gripper_action_scale=scale)
     augmenter = DemoAugmenter(sim, demo, NoiseRanges(process=process), seed=seed)
     while augmenter.attempts < attempts:

@@ -58,7 +58,7 @@ def test_redrawn_starts_are_never_already_solved(task):
 
     assert solved(redrawn) == 0.0
     if task != "stack":  # two blocks on their goals by chance: about 1 in 500 draws
-        assert solved(plain) > 0.01  # push 7%, pick-and-place 3% (scripts/parity_checks.py)
+        assert solved(plain) > 0.01  # push 7%, pick-and-place 3% (benchmarks/parity_checks.py)
 
 
 def test_the_authors_noise_is_at_its_stationary_spread_from_the_first_step():

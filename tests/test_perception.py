@@ -121,11 +121,12 @@ def test_detected_poses_are_proper_rotations(one_block_scene):
 
 
 def test_perception_accuracy_over_50_random_placements():
-    """The issue's bar: mean centre error <= 3 mm and yaw error <= 1 degree, every top face found."""
+    """Every top face found, within about twice the errors measured (seed 0: centre 0.18 mm mean,
+    0.68 mm worst; yaw 0.030 degrees mean, 0.104 worst). The hardware's bar is 3 mm and 1 degree."""
     errors = measure_perception_errors(placements=50, seed=0)
     assert errors.top_faces_detected == 50
-    assert errors.centre_error_mm_mean <= 3.0 and errors.centre_error_mm_max <= 6.0
-    assert errors.yaw_error_deg_mean <= 1.0
+    assert errors.centre_error_mm_mean <= 0.4 and errors.centre_error_mm_max <= 1.4
+    assert errors.yaw_error_deg_mean <= 0.06 and errors.yaw_error_deg_max <= 0.2
 
 
 # -- tracking ---------------------------------------------------------------------------------

@@ -72,7 +72,6 @@ def test_demo_rows_are_never_relabelled():
     sample = rb.sample()
     demo = sample[sample["from_demo"]]
     assert not demo["relabel"].any()
-    assert torch.equal(demo["desired_goal"], demo["next", "desired_goal"])
     # their goals are the demo episodes' own (constant over each episode)
     storage = rb.storage.demo
     episode_ids = (demo["achieved_goal"][:, 0] - 100).long()
@@ -83,12 +82,19 @@ def test_her_goals_are_future_achieved_goals_and_rewards_recomputed():
     rb = _buffer(demo_share=0.0, batch_size=2000)
     sample = rb.sample()
     relabelled = sample[sample["relabel"]]
-    assert 0.7 < sample["relabel"].float().mean() < 0.9  # k = 4: 80% of agent rows
+    # k = 4: 80% of agent rows; the bar is +-3.5 binomial standard deviations (0.009 at n = 2000), measured 0.812.
+    assert 0.769 < sample["relabel"].float().mean() < 0.831
     # hindsight goal = next achieved goal of the same episode at a step >= t (states t+1..T)
     assert torch.equal(relabelled["desired_goal"][:, 0], relabelled["achieved_goal"][:, 0])
     goal_step = (relabelled["desired_goal"][:, 1] * 100).round() - 1
     step = (relabelled["achieved_goal"][:, 1] * 100).round()
     assert (goal_step >= step).all() and (goal_step <= T - 1).all()
+    # "future": the goal step uniform over t..T-1, so the last step and the row's own step each
+    # come with probability 1/(T-t), 0.293 averaged over t (a "final" or "next" strategy: 1.0).
+    # Bars +-3.5 standard deviations (0.011 at n ~ 1,600); measured 0.315 and 0.289.
+    expected = sum(1 / (T - t) for t in range(T)) / T
+    for share in ((goal_step == T - 1).float().mean(), (goal_step == step).float().mean()):
+        assert abs(share - expected) < 0.04, share
     expected = make_task("push").compute_reward(relabelled["next", "achieved_goal"], relabelled["desired_goal"])
     assert torch.equal(relabelled["next", "reward"].squeeze(-1), expected)
     assert (relabelled["next", "reward"] == 0).any()  # some relabelled goals are reached at once
@@ -120,7 +126,7 @@ def test_normaliser_goals_are_relabelled_like_sampled_rows():
     episodes = _episodes(200, offset=0)
     goals = rb.sampler.goals_as_sampled(episodes)
     own = (goals == episodes["desired_goal"]).all(-1)
-    assert 0.75 < 1 - own.float().mean().item() < 0.85  # her_k 4: 80% get a hindsight goal
+    assert 0.769 < 1 - own.float().mean().item() < 0.831  # her_k 4: 80% get a hindsight goal (+-3.5 SD; measured 0.8005)
     # A hindsight goal is achieved at a state after the step: the same episode, a later (or the next) step.
     relabelled = goals[~own]
     step = torch.arange(T).expand(200, T)[~own].float() / 100

@@ -5,18 +5,10 @@ import pytest
 from torchrl_demoaug.demos.augment import DemoAugmenter
 from torchrl_demoaug.demos.oculus import load_shipped
 from torchrl_demoaug.envs.core import TaskSimulation
-from torchrl_demoaug.hardware.perception_benchmark import measure_perception_errors
 from torchrl_demoaug.oracles import run_oracle
 from torchrl_demoaug.tasks import make_task
 
 pytestmark = pytest.mark.slow
-
-
-def test_perception_recovers_50_random_cubes():
-    errors = measure_perception_errors(placements=50, seed=0)
-    assert errors.top_faces_detected == 50
-    assert errors.centre_error_mm_mean <= 3.0
-    assert errors.yaw_error_deg_mean <= 1.0
 
 
 @pytest.mark.parametrize("demo", ["push_pickup", "pick_and_place"])
@@ -27,7 +19,9 @@ def test_shipped_recordings_augment_into_mostly_successes(demo):
     for _ in range(4):  # 256 attempts
         augmenter.run_batch()
     sim.close()
-    assert augmenter.successes / augmenter.attempts >= 0.8
+    # Measured 0.982 (push_pickup) and 0.973 (pick_and_place) over 512 attempts (docs/BENCHMARKS.md):
+    # the bar lets through about twice the failures.
+    assert augmenter.successes / augmenter.attempts >= 0.94
 
 
 @pytest.mark.parametrize("task", ["reach", "push", "pick_and_place", "stack"])

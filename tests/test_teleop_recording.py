@@ -169,4 +169,4 @@ def test_a_careful_recording_makes_augmented_episodes_succeed():
     hold(goal, 1, 1.0, "finish")
     assert recorder.finished and recorder.obs.is_success[0]
     successes, attempts = augmentation_success(recorder.demonstration(), episodes=32, num_worlds=32, seed=0)
-    assert attempts == 32 and successes >= 6  # 13 of 32 with the authors' noise
+    assert attempts == 32 and successes >= 9  # 13 of 32 with the authors' noise (seed 0); 9 lets through 1.5 binomial SD

@@ -1,6 +1,7 @@
 """The training script as a user runs it: learning, resuming, refusing bad configs."""
 
 import csv
+import json
 import os
 import subprocess
 import sys
@@ -287,3 +288,20 @@ def test_the_pre_play_curriculum_is_logged_and_resumed(tmp_path):
     assert 0.0 <= float(rows[0]["preplay_floor_success"]) <= 1.0  # judged at 10, the last floor above 0
     assert rows[1]["preplay_floor_success"] == "nan"  # nothing left to judge
     assert all(0.0 <= float(r["preplay_success"]) <= 1.0 for r in rows)
+
+
+def test_a_run_stops_at_its_budget_and_resuming_it_trains_nothing(tmp_path):
+    run = tmp_path / "budget"
+    # scale=tiny: 2 cycles x 4 worlds x 50 steps = 400 env steps per epoch; the budget ends epoch 1.
+    common = ["+exp=pick_and_place_human", "scale=tiny", "demo.n_episodes=4", "demo.num_worlds=8"]
+    result = train(tmp_path, *common, "epochs=5", "stop.max_env_steps=800", f"hydra.run.dir={run}")
+    assert [r["epoch"] for r in metrics(run)] == ["0", "1"]
+    assert "pick_and_place not solved: final evaluation success" in result.stdout + result.stderr
+    provenance = (run / "provenance.json").read_text()
+    assert '"stop_reason": "env-step budget 800 reached"' in provenance
+    checkpoint = (run / "checkpoint" / "state.pt").read_bytes()
+    train(tmp_path, f"resume={run}", "epochs=6")
+    assert [r["epoch"] for r in metrics(run)] == ["0", "1"]  # nothing trained: the budget is spent
+    assert (run / "checkpoint" / "state.pt").read_bytes() == checkpoint
+    after = json.loads((run / "provenance.json").read_text())
+    assert after["status"] == "complete" and len(after["segments"]) == 1

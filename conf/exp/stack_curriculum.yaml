@@ -14,7 +14,7 @@ preplay:
   curriculum:
     # Handed over at step 80 of 100 the top block is carried or being set down; at 100 the
     # follower alone has placed both blocks in about 0.6-0.7 of the episodes (gain 20,
-    # scripts/bench_augment.py --handover, docs/BENCHMARKS.md).
+    # benchmarks/bench_augment.py --handover, docs/BENCHMARKS.md).
     start: 0.8
     step: 0.1        # at most 8 moves to the paper's n ~ U{0..T-1}
     success: 0.5     # of the deterministic policy from the floor: most of what the follower reaches

@@ -118,7 +118,11 @@ class RunProvenance:
         self._write()
 
     def finish(self, reason: str) -> None:
-        """The run ended on its own: all epochs done, or its stop rule met (``reason`` says which)."""
+        """The run ended on its own: all epochs done, or its stop rule met (``reason`` says which).
+        A resume that trained no epoch (its run had met its stop rule already) adds no stretch."""
+        segments = self.record["segments"]
+        if segments[-1]["first_epoch"] is None and len(segments) > 1:
+            segments.pop()
         self.record["segments"][-1]["ended"] = _now()
         self.record.update(status="complete", stop_reason=reason)
         self._write()

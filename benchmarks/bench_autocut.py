@@ -1,11 +1,11 @@
 """Success share of the augmentation with the authors' cut and the automatic cut (docs/BENCHMARKS.md).
 
-    nice -n 10 python scripts/bench_autocut.py --attempts 256
+    nice -n 10 python benchmarks/bench_autocut.py --attempts 256
 
 For each shipped recording: the authors' cut and the automatic cut; for each
 unseen recording (tests/data/oculus_unseen/, the authors' other
 recordings): the automatic cut. Success shares are measured as
-scripts/parity_checks.py's augmentation() does: 64 worlds, seed 0, at the
+benchmarks/parity_checks.py's augmentation() does: 64 worlds, seed 0, at the
 training settings (gripper scale 0.3, the authors' noise process) and at
 the plain defaults (gripper scale 1, the Euler process). Prints a markdown table.
 """
@@ -33,7 +33,7 @@ SETTINGS = {"training": (0.3, "authors"), "defaults": (1.0, "euler")}
 
 
 def success_share(demo: Demonstration, scale: float, process: str, attempts: int, seed: int = 0) -> float:
-    """Successful attempts / attempts, as scripts/parity_checks.py's augmentation() measures it."""
+    """Successful attempts / attempts, as benchmarks/parity_checks.py's augmentation() measures it."""
     sim = TaskSimulation(make_task(demo.task), num_worlds=64, seed=seed, gripper_action_scale=scale)
     augmenter = DemoAugmenter(sim, demo, NoiseRanges(process=process), seed=seed)
     while augmenter.attempts < attempts:

@@ -1,7 +1,7 @@
 """Seconds per training epoch, split into collection, updates, evaluation and checkpoint
 (results: docs/BENCHMARKS.md).
 
-    python scripts/bench_train.py --repeats 5 --tasks pick_and_place stack
+    python benchmarks/bench_train.py --repeats 5 --tasks pick_and_place stack
 
 Builds a run exactly as scripts/train.py does (the same factories, the same
 ``update``) for ``+exp=<task>_baseline scale=<scale>``, and times, in

@@ -1,6 +1,6 @@
 """The teleop page's frame rate and per-frame draw time, in headless Chromium (results: docs/BENCHMARKS.md).
 
-    python scripts/bench_teleop_page.py [--task stack] [--seconds 5] [--repeats 3] [--width 1280 --height 720]
+    python benchmarks/bench_teleop_page.py [--task stack] [--seconds 5] [--repeats 3] [--width 1280 --height 720]
 
 The project's own server streams a live recording session (the arm driven
 round a circle by scripted controller messages, as a hand would) to the page,

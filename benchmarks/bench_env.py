@@ -12,7 +12,7 @@ env costs from each step's fastest repeat (``fastest_step_cost``), which a share
 machine's load hardly moves.
 Every measurement is repeated and interleaved; medians are reported.
 
-    python scripts/bench_env.py --repeats 5
+    python benchmarks/bench_env.py --repeats 5
 """
 
 from __future__ import annotations

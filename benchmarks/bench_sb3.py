@@ -1,7 +1,7 @@
 """What a user would pick instead: Stable-Baselines3 DDPG + HER on the project's Gymnasium push.
 
     pip install -e ".[sb3]"
-    python scripts/bench_sb3.py --out ~/runs/push/push_sb3_ddpg_her/seed0 --seed 0 --max-seconds 3600
+    python benchmarks/bench_sb3.py --out ~/runs/push/push_sb3_ddpg_her/seed0 --seed 0 --max-seconds 3600
 
 Trains SB3's DDPG with its HerReplayBuffer on ``torchrl_demoaug/PandaPush-v0``
 (panda-gym's semantics: gripper scale 1) with the paper's hyperparameters as

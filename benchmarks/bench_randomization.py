@@ -1,6 +1,6 @@
 """Cost of randomised stepping against plain stepping: steps/s of the batched TorchRL env.
 
-    nice -n 10 python scripts/bench_randomization.py --batch 64 --threads 2 --repeats 7
+    nice -n 10 python benchmarks/bench_randomization.py --batch 64 --threads 2 --repeats 7
 
 Each repeat runs, for every preset in turn (interleaved, so load drifts hit all alike),
 one reset plus one full episode of fixed random actions in N worlds; the table gives

@@ -1,11 +1,11 @@
 """Contact physics against panda-gym's PyBullet: friction per contact pair, and what each setting does to the augmentation.
 
-    python scripts/bench_contact.py --friction                       # the per-pair friction table (+ PyBullet's if installed)
-    python scripts/bench_contact.py --attempts 128                   # shares per candidate, training settings
-    python scripts/bench_contact.py --attempts 128 --variants before after --demos push_pickup push_drag pick_and_place stack
-    python scripts/bench_contact.py --oracle 200 --variants before after   # scripted-oracle success per variant
-    python scripts/bench_contact.py --variants before after --pybullet panda-gym "panda-gym, MuJoCo before"
-    python scripts/bench_contact.py --variants after --substeps 20 16 12 10 8 --attempts 512 --oracle 200 \
+    python benchmarks/bench_contact.py --friction                       # the per-pair friction table (+ PyBullet's if installed)
+    python benchmarks/bench_contact.py --attempts 128                   # shares per candidate, training settings
+    python benchmarks/bench_contact.py --attempts 128 --variants before after --demos push_pickup push_drag pick_and_place stack
+    python benchmarks/bench_contact.py --oracle 200 --variants before after   # scripted-oracle success per variant
+    python benchmarks/bench_contact.py --variants before after --pybullet panda-gym "panda-gym, MuJoCo before"
+    python benchmarks/bench_contact.py --variants after --substeps 20 16 12 10 8 --attempts 512 --oracle 200 \
         --demos push_drag push_pickup pick_and_place stack   # the timestep table
 
 --pybullet runs the same follower in panda-gym's own PyBullet tasks (pip install -e .[bench]),
@@ -30,7 +30,7 @@ env steps/s on one thread, the median of --repeats interleaved rollouts, and
 its ratio to the first row.
 
 Shares: the augmentation (the shipped recordings, P-controller + noise) as
-scripts/parity_checks.py measures it, at the training settings by default
+benchmarks/parity_checks.py measures it, at the training settings by default
 (gripper action scale 0.3, the authors' noise process; conf/augment_demo.yaml),
 64 worlds, seed 0, one physics thread. +- is the binomial standard error
 sqrt(p (1 - p) / n); "tipped": the share of attempts in which the first

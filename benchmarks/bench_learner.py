@@ -6,7 +6,7 @@ the action-L2 penalty and the clipped TD0 target, one (fused) Adam step. The tor
 side is exactly what scripts/train.py runs (DDPGHERLoss over the agent's
 TensorDictModules); the plain side uses ``nn.Sequential`` and tensors.
 
-    python scripts/bench_learner.py --repeats 7 --updates 50 --batch 256
+    python benchmarks/bench_learner.py --repeats 7 --updates 50 --batch 256
 """
 
 from __future__ import annotations

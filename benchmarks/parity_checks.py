@@ -1,6 +1,6 @@
 """Cheap checks of what could make this project learn slower than the paper's code (no training).
 
-    python scripts/parity_checks.py --episodes 256
+    python benchmarks/parity_checks.py --episodes 256
 
 1. The scripted oracle under the agent's exploration noise (Gaussian 0.2 on
    the action, 30% of actions uniformly random), at panda-gym's gripper

@@ -1,6 +1,6 @@
 """Success rate of the scripted oracle on each task (docs/ENVIRONMENTS.md).
 
-    python scripts/oracle_success.py --episodes 200 --seed 11
+    python benchmarks/oracle_success.py --episodes 200 --seed 11
 """
 
 import argparse

@@ -1,8 +1,8 @@
 """Do two checkouts step the envs the same? Record, then compare (for changes meant to be speed-only).
 
-    PYTHONPATH=<checkout before> python scripts/compare_env_outputs.py record before.npz
-    PYTHONPATH=. python scripts/compare_env_outputs.py record after.npz
-    python scripts/compare_env_outputs.py compare before.npz after.npz
+    PYTHONPATH=<checkout before> python benchmarks/compare_env_outputs.py record before.npz
+    PYTHONPATH=. python benchmarks/compare_env_outputs.py record after.npz
+    python benchmarks/compare_env_outputs.py compare before.npz after.npz
 
 ``record`` steps every task with the same random actions (120 steps, in [-1.2, 1.2] so that
 clipping is exercised, episodes reset as they end) at N = 1 and 8 worlds, 4 worlds with the

@@ -1,12 +1,12 @@
 """Measure the demonstration augmentation: success share per shipped demo and noise level, and generation speed.
 
-    python scripts/bench_augment.py                     # both tables (a few minutes on 2 cores)
-    python scripts/bench_augment.py --skip-speed        # success shares only
-    python scripts/bench_augment.py --tracking          # also the tracking choices against the authors'
-    python scripts/bench_augment.py --attempts 64 --repeats 1   # quick look
-    python scripts/bench_augment.py --demos stack --skip-speed  # one demo's shares
-    python scripts/bench_augment.py --attempts 512 --skip-speed --default-noise-only  # shares and why attempts fail
-    python scripts/bench_augment.py --handover --demos stack --skip-shares --skip-speed  # pre-play hand-overs
+    python benchmarks/bench_augment.py                     # both tables (a few minutes on 2 cores)
+    python benchmarks/bench_augment.py --skip-speed        # success shares only
+    python benchmarks/bench_augment.py --tracking          # also the tracking choices against the authors'
+    python benchmarks/bench_augment.py --attempts 64 --repeats 1   # quick look
+    python benchmarks/bench_augment.py --demos stack --skip-speed  # one demo's shares
+    python benchmarks/bench_augment.py --attempts 512 --skip-speed --default-noise-only  # shares and why attempts fail
+    python benchmarks/bench_augment.py --handover --demos stack --skip-shares --skip-speed  # pre-play hand-overs
 
 Prints markdown tables for docs/BENCHMARKS.md. Success share = successful
 attempts / attempts, every attempt drawn from the task's own start and goal
