@@ -119,9 +119,16 @@ def test_time_stretch_and_gripper_delay():
     a, b = axis_maps(demo, starts, goals)
     np.testing.assert_allclose(targets[:, 0, :2], a[:, 0, :2] * demo.waypoints[0, :2] + b[:, 0, :2])
     np.testing.assert_allclose(targets[:, -1, :2], a[:, 0, :2] * demo.waypoints[-1, :2] + b[:, 0, :2])
-    np.testing.assert_array_equal(
-        targets[0, :, 3], demo.waypoints[np.floor(np.arange(50) * 382 / 49 + 0.5).astype(int), 3]
-    )
+    # 383 recorded frames over 50 steps: step k targets frame 382 k / 49, rounded; worked out by hand
+    # for a few steps (7.80 -> 8, 15.59 -> 16, 163.71 -> 164, 374.2 -> 374).
+    assert demo.n_frames == 383
+    for step, frame in [(0, 0), (1, 8), (2, 16), (21, 164), (48, 374), (49, 382)]:
+        assert targets[0, step, 3] == demo.waypoints[frame, 3], (step, frame)
+    # The recording is in whole centimetres, so most neighbouring frames coincide; at step 21 the
+    # hand's recorded position differs from both neighbours' (163, 165): only frame 164 matches.
+    mapped = lambda frame: a[0, 0] * demo.waypoints[frame, :3] + b[0, 0]
+    assert np.allclose(targets[0, 21, :2], mapped(164)[:2])
+    assert not np.allclose(targets[0, 21, :2], mapped(163)[:2]) and not np.allclose(targets[0, 21, :2], mapped(165)[:2])
     delayed = rescale(demo, starts, goals, n_steps=50)
     np.testing.assert_array_equal(delayed[:, GRIPPER_DELAY_STEPS:, 3], targets[:, :-GRIPPER_DELAY_STEPS, 3])
     np.testing.assert_array_equal(delayed[:, :, :3], targets[:, :, :3])
