@@ -18,6 +18,9 @@ Pre-play: ``--handover 10`` pre-plays every episode for n ~ U{0..T-1} steps and
 prints the policy's success by where it took over, in bands of 10 steps (where a
 reverse curriculum, ``preplay.curriculum``, stands).
 
+Why: ``--why`` also counts the failed episodes by reason (demos/failures.py: a block never
+moved, dropped, the other block hit before the run's demonstration turns to it, the goal missed).
+
 Transfer: ``--sim panda-gym`` also runs the policy in panda-gym's PyBullet task of the
 same name, zero-shot, the observation and action mapped as envs/panda_gym_transfer.py
 says; ``--save`` writes both scores to ``transfer.json`` (results.py files it):
@@ -54,6 +57,8 @@ def main() -> None:
     parser.add_argument("--video", type=Path, default=None, help="write an mp4 of one episode here")
     parser.add_argument("--save", action="store_true",
                         help="write the result to <run_dir>/evaluation.json (results.py files it with the record)")
+    parser.add_argument("--why", action="store_true",
+                        help="also say why each failed episode failed (block never moved, dropped, the other block hit, ...)")
     parser.add_argument("--sim", choices=["own", "panda-gym"], default="own",
                         help="panda-gym: also in panda-gym's PyBullet task of the same name, zero-shot (the transfer extra); "
                         "with --save, both scores go to <run_dir>/transfer.json")
@@ -93,6 +98,8 @@ def main() -> None:
     if len(blocks) > 1:  # which part of a multi-block task fails
         names = ", ".join(f"{spec.name} {share:.3f}" for spec, share in zip(env.task.targets, blocks, strict=True))
         print(f"each block within {env.task.distance_threshold * 100:g} cm of its goal at the end: {names}")
+    if args.why:
+        why(args, policy, cfg)
     if args.sim == "panda-gym":
         transfer(args, policy, cfg, epoch, success, env.task)
     elif args.save:
@@ -103,6 +110,20 @@ def main() -> None:
         print("saved:", path)
     if args.video:
         print("video:", record_video(make_panda_env(cfg, 1, args.seed), policy, args.video))
+    env.close()
+
+
+def why(args, policy, cfg) -> None:
+    """The failed episodes by reason, on the same starts (a rollout of its own)."""
+    from torchrl_demoaug.demos.augment import first_step_of_each_block
+    from torchrl_demoaug.learner.demo_sources import load_demonstration
+    from torchrl_demoaug.learner.evaluation import evaluate_with_reasons
+
+    env = make_panda_env(cfg, args.episodes, args.seed)
+    recording = cfg.demo.get("name") if cfg.demo.source == "human" else None
+    schedule = first_step_of_each_block(load_demonstration(recording, cfg.env.task), env.task.max_episode_steps) if recording else None
+    _, report = evaluate_with_reasons(env, policy, schedule)
+    print(f"failed episodes by reason: {report.summary() or 'none'}")
     env.close()
 
 

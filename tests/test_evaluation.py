@@ -55,3 +55,18 @@ def test_exploration_scores_the_policy_as_it_acts_in_training():
     assert _rollout(env, still, GaussianAndRandomActions(0.0, 0.0))["action"].abs().max() == 0
     noisy = _rollout(env, still, GaussianAndRandomActions(0.0, 1.0))["action"]
     assert noisy.abs().min() > 0 and noisy.abs().max() <= 1  # every action replaced by a uniform draw in [-1, 1]
+
+
+def test_a_policy_that_never_moves_fails_with_that_reason():
+    from tensordict.nn import TensorDictModule
+
+    from torchrl_demoaug.envs import PandaEnv
+    from torchrl_demoaug.learner.evaluation import evaluate_with_reasons
+
+    env = PandaEnv("push", num_worlds=16, seed=0)
+    still = TensorDictModule(lambda observation: torch.zeros(*observation.shape[:-1], 4), ["observation"], ["action"])
+    success, report = evaluate_with_reasons(env, still)
+    # The arm holds still above the table: every episode whose block starts away from its goal fails untouched.
+    assert success < 0.25
+    assert report.as_dict() == {"block never moved": round(16 * (1 - success))}
+    env.close()

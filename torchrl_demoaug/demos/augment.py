@@ -165,6 +165,14 @@ def detour(demo: Demonstration, frames: np.ndarray, position: np.ndarray, object
     return bent
 
 
+def first_step_of_each_block(demo: Demonstration, n_steps: int) -> np.ndarray:
+    """Per block, the first of ``n_steps`` steps at which the demonstration's path serves it
+    (stack: the top block from "switch" on; 0 for a block served from the start)."""
+    block_of_step, _ = _segment_plan(demo, _frames_for_steps(demo.n_frames, n_steps))
+    return np.array([np.flatnonzero(block_of_step == k)[0] if (block_of_step == k).any() else 0
+                     for k in range(len(demo.object_starts))])
+
+
 def rescale(
     demo: Demonstration,
     object_starts: np.ndarray,
@@ -276,10 +284,7 @@ class DemoAugmenter:
         self.attempts = 0
         self.successes = 0
         self.failures = FailureReport()
-        # The step from which the path serves each block (stack: the top block from "switch" on).
-        block_of_step, _ = _segment_plan(demo, _frames_for_steps(demo.n_frames, self.n_steps))
-        self._first_step_of_block = np.array([np.flatnonzero(block_of_step == k)[0] if (block_of_step == k).any()
-                                              else 0 for k in range(len(demo.object_starts))])
+        self._first_step_of_block = first_step_of_each_block(demo, self.n_steps)
 
     def run_batch(self) -> tuple[TensorDict, np.ndarray]:
         """One episode in every world: ``(episodes [N, T], success [N])``."""

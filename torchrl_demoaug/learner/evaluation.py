@@ -10,6 +10,8 @@ import numpy as np
 import torch
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
+from torchrl_demoaug.demos.failures import FailureReport, failure_reasons
+
 EVALUATION_FILE = "evaluation.json"  # a run's final policy scored by scripts/evaluate.py --save, filed with its record
 TRANSFER_FILE = "transfer.json"  # ... and in a second simulator (evaluate.py --sim panda-gym --save), filed likewise
 
@@ -55,6 +57,22 @@ def success_by_handover(env, policy, width: int, exploration=None) -> list[tuple
         share = _share(solved[inside]) if inside.any() else float("nan")
         bands.append((first, first + width, int(inside.sum()), share))
     return bands
+
+
+def evaluate_with_reasons(env, policy, first_step_of_block=None) -> tuple[float, FailureReport]:
+    """As ``evaluate``, and why each failed episode failed (``demos/failures.py``), told from its
+    blocks' path; ``first_step_of_block``: per block, the step from which the run's demonstration
+    turns to it (stack's top block: a hit before then is "other block hit")."""
+    rollout = _rollout(env, policy)
+    achieved = torch.cat([rollout["achieved_goal"][:, :1], rollout["next", "achieved_goal"]], 1).numpy()
+    episodes, steps = achieved.shape[:2]
+    positions = achieved.reshape(episodes, steps, -1, 3)
+    goals = rollout["desired_goal"][:, 0].numpy().reshape(episodes, -1, 3)
+    success = rollout["next", "is_success"][:, -1].reshape(-1).numpy()
+    report = FailureReport()
+    report.add(*failure_reasons(positions, goals, success, np.zeros(episodes, dtype=bool),
+                                env.task.distance_threshold, first_step_of_block))
+    return float(success.mean()), report
 
 
 def final_block_shares(task, last_step) -> list[float]:
