@@ -5,6 +5,7 @@ said so, and nothing a refused launch touches changes (docs/TRAINING.md, "Faults
 
 import hashlib
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -169,3 +170,31 @@ def test_read_metrics_checks_each_row(tmp_path):
     assert len(read_metrics(path, last_epoch=1)) == 2  # train_success may be unknown (SB3's records)
     with pytest.raises(ValueError, match="its last epoch is 1, the provenance's is 3"):
         read_metrics(path, last_epoch=3)
+
+
+def script(name: str, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / f"{name}.py"), *args], capture_output=True, text=True,
+                          check=False, timeout=600, env={**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")})
+
+
+def test_evaluate_scores_saves_and_explains_a_run(run):
+    result = script("evaluate", str(run), "--episodes", "8", "--save", "--why")
+    assert result.returncode == 0, result.stderr[-2000:]
+    saved = json.loads((run / "evaluation.json").read_text())
+    assert saved["episodes"] == 8 and saved["epoch"] == 1 and 0.0 <= saved["success"] <= 1.0
+    reasons = [line for line in result.stdout.splitlines() if line.startswith("failed episodes by reason: ")]
+    assert len(reasons) == 1
+    failed = round(8 * (1 - saved["success"]))
+    counted = sum(int(n) for n in re.findall(r"(\d+)(?: \(|,|$)", reasons[0].split(": ", 1)[1]) if n)
+    assert counted == failed  # every failed episode has one reason
+
+
+@pytest.mark.parametrize("name, args, message", [
+    ("evaluate", ["/nonexistent/run"], "/nonexistent/run: no such run directory"),
+    ("evaluate", ["{run}", "--episodes", "0"], "--episodes 0: evaluate at least one episode"),
+    ("import_recording", ["/nonexistent/recording.txt", "task=push"], "/nonexistent/recording.txt"),
+])
+def test_the_other_scripts_refuse_in_one_line(run, name, args, message):
+    result = script(name, *[a.format(run=run) for a in args])
+    assert result.returncode in (1, 2) and "Traceback" not in result.stderr + result.stdout
+    assert message in result.stderr + result.stdout
