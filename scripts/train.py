@@ -70,6 +70,11 @@ OmegaConf.register_new_resolver("resume_or", lambda resume, default: resume if r
 RESUME_SAFE_KEYS = ("epochs", "stop", "video_every", "torch_threads", "device", "logger", "resume_fallback")
 
 
+def run_changing_overrides(overrides: list[str]) -> list[str]:
+    """The overrides a resume refuses: any but of ``RESUME_SAFE_KEYS``, and every added or deleted key."""
+    return [o for o in overrides if o.startswith(("+", "~")) or o.split("=", 1)[0].split(".")[0] not in RESUME_SAFE_KEYS]
+
+
 def refuse_added_keys(overrides: list[str], groups: set[str], cfg: DictConfig) -> None:
     """``+key=value`` adds a key: unless ``key`` is a config group (``+exp=...``), nothing reads it
     (``+epoch=3``, Hydra's own hint for the typo ``epoch=3``, would train the default epochs)."""
@@ -102,7 +107,7 @@ def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool, list[str]]:
     if not (run_dir / "train_config.yaml").is_file():
         raise FileNotFoundError(f"resume={run_dir}: no train_config.yaml there; pass the directory of a run")
     saved = OmegaConf.load(run_dir / "train_config.yaml")
-    changing = [o for o in overrides if o.startswith(("+", "~")) or o.split("=", 1)[0].split(".")[0] not in RESUME_SAFE_KEYS]
+    changing = run_changing_overrides(overrides)
     if changing:
         raise ValueError(f"resume={run_dir}: {', '.join(changing)} would change what the run is; on resume only "
                          f"{', '.join(RESUME_SAFE_KEYS)} may change (start a new run for the rest)")

@@ -61,20 +61,37 @@ def test_the_checkpoint_before_the_newest_is_kept_with_a_manifest(run):
     assert "buffer/storage/demo/observation.memmap" in manifest["files"]
 
 
-@pytest.mark.parametrize("damage, message", [
+DAMAGES = [
     (lambda c: shutil.rmtree(c / "buffer" / "storage" / "demo"), "buffer/storage/demo/achieved_goal.memmap: missing"),
     (lambda c: (c / "buffer/storage/agent/observation.memmap").open("r+b").truncate(100), "100 bytes, the manifest says"),
     (lambda c: (c / "state.pt").open("r+b").truncate(1000), "state.pt: 1000 bytes"),
     (lambda c: (c / "manifest.json").unlink(), "manifest.json is missing"),
     (lambda c: (c / "buffer/storage/agent/observation.memmap").write_bytes(
         bytes(len((c / "buffer/storage/agent/observation.memmap").read_bytes()))), "differ from the manifest's checksum"),
-], ids=["demo storage deleted", "memmap truncated", "state cut", "manifest deleted", "memmap zeroed"])
-def test_a_damaged_checkpoint_is_refused_naming_the_file(run, tmp_path, damage, message):
+]
+
+
+@pytest.mark.parametrize("damage, message", DAMAGES,
+                         ids=["demo storage deleted", "memmap truncated", "state cut", "manifest deleted", "memmap zeroed"])
+def test_a_damaged_checkpoint_is_refused_naming_the_file(run, damage, message):
+    from omegaconf import OmegaConf
+
+    from torchrl_demoaug.learner.checkpoint import CheckpointDamaged, load_checkpoint
+    from torchrl_demoaug.learner.factories import make_buffer, make_panda_env
+
     damage(run / "checkpoint")
+    cfg = OmegaConf.load(run / "train_config.yaml")
+    buffer = make_buffer(cfg, make_panda_env(cfg, 1, 0))
+    with pytest.raises(CheckpointDamaged, match=re.escape(message)):
+        load_checkpoint(run / "checkpoint", buffer)
+
+
+def test_a_refused_resume_says_so_in_one_line_and_changes_nothing(run, tmp_path):
+    DAMAGES[1][0](run / "checkpoint")
     before = snapshot(run)
     line = refused(tmp_path, f"resume={run}", "epochs=3")
-    assert message in line and f"resume_fallback=true continues from {run / 'checkpoint.previous'}" in line
-    assert snapshot(run) == before  # the refused resume wrote nothing: provenance, metrics and checkpoints as they were
+    assert DAMAGES[1][1] in line and f"resume_fallback=true continues from {run / 'checkpoint.previous'}" in line
+    assert snapshot(run) == before  # provenance, metrics and checkpoints as they were
 
 
 def test_the_fallback_resumes_from_the_previous_checkpoint_and_repairs_the_metrics(run, tmp_path):
@@ -97,15 +114,17 @@ def test_a_deleted_metrics_file_is_rewritten_from_the_checkpoint(run, tmp_path):
     assert [r["epoch"] for r in metrics(run)] == ["0", "1", "2"]
 
 
-@pytest.mark.parametrize("override, key", [
-    ("env.task=push", "env.task=push"), ("+exp=push_drag", "+exp=push_drag"), ("env=push", "env=push"),
-    ("demo.share=0.5", "demo.share=0.5"), ("buffer.max_agent_episodes=5", "buffer.max_agent_episodes=5"),
-    ("algo.lr_actor=0.1", "algo.lr_actor=0.1"), ("seed=3", "seed=3"),
-])
-def test_a_resume_refuses_an_override_that_changes_what_the_run_is(run, tmp_path, override, key):
+@pytest.mark.parametrize("override", ["env.task=push", "+exp=push_drag", "env=push", "demo.share=0.5",
+                                      "buffer.max_agent_episodes=5", "algo.lr_actor=0.1", "seed=3", "~stop.success"])
+def test_a_resume_refuses_an_override_that_changes_what_the_run_is(override, load_script):
+    train_script = load_script("train")
+    assert train_script.run_changing_overrides([override, "epochs=3", "stop.success=0.9", "torch_threads=2"]) == [override]
+
+
+def test_a_refused_override_changes_nothing(run, tmp_path):
     before = snapshot(run)
-    line = refused(tmp_path, f"resume={run}", "epochs=3", override)
-    assert f"{key} would change what the run is" in line and "epochs, stop" in line
+    line = refused(tmp_path, f"resume={run}", "epochs=3", "env.task=push")
+    assert "env.task=push would change what the run is" in line and "epochs, stop" in line
     assert snapshot(run) == before
     assert not (run / ".hydra").exists()
 
@@ -123,14 +142,10 @@ def test_a_second_trainer_is_refused_and_changes_nothing(run, tmp_path):
     assert snapshot(run) == before
 
 
-@pytest.mark.parametrize("overrides, message", [
-    (["+epoch=3"], "+epoch=3: train.py reads no key 'epoch'; did you mean epochs=3?"),
-    (["seed=abc"], "seed='abc' must be an integer >= 0"),
-    (["+exp=push_drag", "demo.name=psuh_drag"], "demo 'psuh_drag' is neither a shipped recording (push_pickup, push_drag"),
-])
-def test_a_bad_new_run_is_refused_in_one_line_before_it_writes(tmp_path, overrides, message):
-    line = refused(tmp_path, *overrides, f"hydra.run.dir={tmp_path / 'new'}")
-    assert message in line
+def test_a_bad_new_run_is_refused_in_one_line_before_it_writes(tmp_path):
+    # seed=abc, a misspelt demo, ...: validate()'s, in test_train.py's bad configs.
+    line = refused(tmp_path, "+epoch=3", f"hydra.run.dir={tmp_path / 'new'}")
+    assert "+epoch=3: train.py reads no key 'epoch'; did you mean epochs=3?" in line
     assert not (tmp_path / "new").exists() or not any((tmp_path / "new").iterdir())
 
 
