@@ -4,7 +4,7 @@
 optimisers, normaliser, RNG states, epoch, logger run id, the metrics rows, ...),
 ``buffer/`` (both storages and the sampler) and ``manifest.json``: every file's size
 and SHA-256 and each storage's episode count. A new checkpoint is written beside the
-old one, verified, and swapped in by renames; the one before it is kept as
+old one, its state read back, and swapped in by renames; the one before it is kept as
 ``checkpoint.previous`` (keep-last-two, as Orbax and Lightning keep theirs). Loading
 verifies the manifest first: a damaged or incomplete checkpoint is refused, naming
 the file and what differs, and ``resume_fallback=true`` continues from the previous one.
@@ -178,7 +178,7 @@ def _fsync_tree(directory: Path) -> None:
 
 
 def save_checkpoint(run_dir: Path, state: dict, replay_buffer) -> Path:
-    """Write, verify and swap in a new checkpoint; the one it replaces becomes ``checkpoint.previous``."""
+    """Write, read back and swap in a new checkpoint; the one it replaces becomes ``checkpoint.previous``."""
     final, previous = (Path(run_dir) / name for name in CHECKPOINT_DIRS)
     staging = Path(run_dir) / "checkpoint.writing"
     if staging.exists():
@@ -189,8 +189,9 @@ def save_checkpoint(run_dir: Path, state: dict, replay_buffer) -> Path:
     _fsync_tree(staging)
     manifest = {"epoch": state.get("epoch"), "episodes": _episode_counts(replay_buffer), "files": _files_of(staging)}
     (staging / MANIFEST_FILE).write_text(json.dumps(manifest, indent=1) + "\n")
-    verify_checkpoint(staging)
-    torch.load(staging / STATE_FILE, weights_only=False)  # what a resume will read back, read back now
+    # Hashed once, just above (verifying them again here would read every file twice per epoch);
+    # the state is what a resume unpickles: read back now.
+    torch.load(staging / STATE_FILE, weights_only=False)
     # Swap: at every moment at least one complete, verified checkpoint exists.
     if final.exists():
         if previous.exists():
