@@ -27,16 +27,10 @@ import time
 
 import numpy as np
 
-from torchrl_demoaug.demos.augment import (
-    AUTHORS_GAINS,
-    GRIPPER_DELAY_STEPS,
-    TRACKING_GAINS,
-    DemoAugmenter,
-    DemoFollower,
-    tracking_gains,
-)
+from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower
 from torchrl_demoaug.demos.noise import DEFAULT_OU_DT, NoiseRanges
 from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, import_oculus, load_shipped
+from torchrl_demoaug.demos.tracking import AUTHORS_GRIPPER_GAIN, Tracking
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.tasks import make_task
 
@@ -108,28 +102,24 @@ def success_shares(demos: list[str], attempts: int, num_worlds: int, seed: int, 
 def tracking_variants(demos: list[str], attempts: int, num_worlds: int, seed: int) -> None:
     """The project's tracking choices against the authors', at the authors' noise ranges (dt as default)."""
     variants = {
-        "project (gripper gain 10, delay 2, project z offsets)": (TRACKING_GAINS, GRIPPER_DELAY_STEPS, False),
-        "authors' gripper gain 0.7": (AUTHORS_GAINS, GRIPPER_DELAY_STEPS, False),
-        "no gripper delay": (TRACKING_GAINS, 0, False),
-        "position gain 20 (not the default)": (
-            np.array([20.0, 20.0, 20.0, TRACKING_GAINS[3]]),
-            GRIPPER_DELAY_STEPS,
-            False,
-        ),
-        "authors' z offsets": (TRACKING_GAINS, GRIPPER_DELAY_STEPS, True),
-        "all authors' settings": (AUTHORS_GAINS, 0, True),
+        "project (gripper gain 10, delay 2, project z offsets)": (Tracking(), False),
+        "authors' gripper gain 0.7": (Tracking(gripper_gain=AUTHORS_GRIPPER_GAIN), False),
+        "no gripper delay": (Tracking(gripper_delay=0), False),
+        "position gain 20 (not the default)": (Tracking(position_gain=20.0), False),
+        "authors' z offsets": (Tracking(), True),
+        "all authors' settings": (Tracking(gripper_gain=AUTHORS_GRIPPER_GAIN, gripper_delay=0), True),
     }
     print("| demo | tracking | attempts | success share |")
     print("|---|---|---|---|")
     for name in demos:
         recording = SHIPPED_DEMOS[name]
-        for label, (gains, delay, authors_offset) in variants.items():
+        for label, (tracking, authors_offset) in variants.items():
             offset = recording.authors_z_offset if authors_offset else recording.z_offset
             if label == "authors' z offsets" and offset == recording.z_offset:
                 continue  # the project keeps the authors' offset for this recording
             demo = import_oculus(recording.path, recording.task, recording.style, z_offset=offset)
             sim = TaskSimulation(make_task(demo.task), num_worlds=num_worlds, seed=seed)
-            augmenter = DemoAugmenter(sim, demo, NoiseRanges(), seed=seed, gains=gains, gripper_delay=delay)
+            augmenter = DemoAugmenter(sim, demo, NoiseRanges(), seed=seed, tracking=tracking)
             while augmenter.attempts < attempts:
                 augmenter.run_batch()
             sim.close()
@@ -155,7 +145,7 @@ def handovers(demos: list[str], attempts: int, seed: int, steps: list[int], posi
                                      gripper_action_scale=0.3)
                 observation = sim.reset()
                 follower = DemoFollower(demo, attempts, sim.task.max_episode_steps, NoiseRanges(),
-                                        np.random.default_rng(seed), tracking_gains(gain))
+                                        np.random.default_rng(seed), Tracking(position_gain=gain))
                 n_objects = demo.object_starts.shape[0]
                 follower.reset(None, observation.achieved_goal.reshape(attempts, n_objects, 3).astype(np.float64),
                                observation.desired_goal.reshape(attempts, n_objects, 3).astype(np.float64))

@@ -32,6 +32,9 @@ tracking:                   # eq. 4: action = gain * (target - [ee, width]) + no
   gripper_gain: 10.0        # the authors' 0.7 gives no grip in our gripper
   gripper_delay: 2          # steps the width target lags the position target
   clearance: 0.0            # stack: > 0 bends the bottom block's drag this far around the top block (0: the paper's straight drag)
+  contact_radius: 0.0       # > 0: near a block's start and goal the path moves with the block, not rescaled
+  retarget: false           # stack: the path to the top block starts from where it lies at the turn
+  arrive_tolerance: 0.0     # > 0: the path waits for the hand to arrive before the fingers close
 out_dir: outputs/demo_buffers/${task}   # the buffer goes here; the preview beside it
 preview:
   paths: 20                 # generated paths drawn next to the recorded one (0: no plot)

@@ -36,6 +36,7 @@ from torchrl_demoaug.demos.format import Demonstration, load
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.nonhuman import agent_demonstration
 from torchrl_demoaug.demos.oculus import DEFAULT_DEMO_FOR_TASK, SHIPPED_DEMOS, import_oculus, load_shipped
+from torchrl_demoaug.demos.tracking import Tracking
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.envs.layout import ee_position
 from torchrl_demoaug.errors import one_line_errors
@@ -123,10 +124,7 @@ def main(cfg: DictConfig) -> None:
     noise = NoiseRanges.from_config(cfg.noise)
     task = make_task(cfg.task, redraw_solved_starts=cfg.redraw_solved_starts)
     sim = TaskSimulation(task, cfg.num_worlds, cfg.seed, cfg.num_threads, cfg.gripper_action_scale)
-    track = cfg.tracking
-    gains = np.array([track.position_gain] * 3 + [track.gripper_gain])
-    augmenter = DemoAugmenter(sim, demo, noise, seed=cfg.seed, gains=gains, gripper_delay=track.gripper_delay,
-                              clearance=track.clearance)
+    augmenter = DemoAugmenter(sim, demo, noise, seed=cfg.seed, tracking=Tracking.from_config(cfg.tracking))
     print(f"demo: {demo.source.get('file', demo.source.get('kind'))} ({demo.n_frames} waypoints), task {cfg.task}")
 
     start = time.perf_counter()

@@ -36,10 +36,10 @@ from pathlib import Path
 
 from hydra import compose, initialize_config_dir
 
-from torchrl_demoaug.demos.augment import DEFAULT_POSITION_GAIN
 from torchrl_demoaug.demos.buffer import METADATA_FILE
+from torchrl_demoaug.demos.tracking import Tracking
 from torchrl_demoaug.learner.checkpoint import find_checkpoint
-from torchrl_demoaug.learner.demo_sources import position_gain_of
+from torchrl_demoaug.learner.demo_sources import tracking_of
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -102,17 +102,19 @@ def demo_buffer_command(cfg, root: Path) -> tuple[Path, list[str]] | None:
         label, source = f"agent_{run.parent.name}_{run.name}", f"demo.policy_run={run}"
     else:
         return None
-    noise, gain = demo.noise, position_gain_of(demo)
+    noise, tracking = demo.noise, tracking_of(demo)
     name = f"{cfg.env.task}_{label}_{demo.n_episodes}_{noise.process}_g{cfg.env.gripper_action_scale:g}"
-    if gain != DEFAULT_POSITION_GAIN:  # buffers at the default gain keep the names they were made under
-        name += f"_p{gain:g}"
+    # Buffers of the default tracking keep the names they were made under; each other setting is named.
+    default = Tracking().as_dict()
+    name += "".join(f"_{key}{value:g}" if key != "position_gain" else f"_p{value:g}"
+                    for key, value in tracking.as_dict().items() if value != default[key])
     out = root / "demo_buffers" / name
     command = [
         sys.executable, str(ROOT / "scripts" / "augment_demo.py"), f"task={cfg.env.task}", source,
         f"n_episodes={demo.n_episodes}", f"gripper_action_scale={cfg.env.gripper_action_scale}",
         f"redraw_solved_starts={cfg.env.redraw_solved_starts}", f"noise.process={noise.process}",
         f"noise.sigma=[{noise.sigma[0]},{noise.sigma[1]}]", f"noise.theta=[{noise.theta[0]},{noise.theta[1]}]",
-        f"tracking.position_gain={gain}",
+        *(f"tracking.{key}={str(value).lower()}" for key, value in tracking.as_dict().items()),
         "seed=0", "preview.video_episodes=0", f"out_dir={out}",
     ]
     return out / "buffer", command

@@ -5,7 +5,6 @@ import pytest
 import torch
 
 from torchrl_demoaug.demos.augment import (
-    GRIPPER_DELAY_STEPS,
     MAX_SCALE,
     DemoAugmenter,
     DemoFollower,
@@ -14,13 +13,13 @@ from torchrl_demoaug.demos.augment import (
     load_demo_buffer,
     rescale,
     save_demo_buffer,
-    track,
 )
 from torchrl_demoaug.demos.convert import episode_to_demonstration
 from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.generated import GeneratedSuccesses
 from torchrl_demoaug.demos.noise import NoiseRanges, OUNoise
 from torchrl_demoaug.demos.oculus import load_shipped
+from torchrl_demoaug.demos.tracking import GRIPPER_DELAY_STEPS, track
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.tasks import make_task
 

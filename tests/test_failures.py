@@ -30,6 +30,8 @@ def test_each_failure_is_told_apart():
     assert reasons_of(path([0, 0, Z], [0, 0, Z]), goals=[goal])[0] == ["block never moved"]
     dropped, _ = reasons_of(path([0, 0, Z], [0.03, 0, Z], lift=0.1), goals=[[0.1, 0.0, 0.2]])
     assert dropped == ["block dropped"]
+    pushed, _ = reasons_of(path([0, 0, Z], [0.03, 0, Z]), goals=[[0.1, 0.0, 0.2]])
+    assert pushed == ["block never lifted"]  # its goal is in the air: the fingers missed it
     missed, by = reasons_of(path([0, 0, Z], [0.18, 0, Z]), goals=[goal])
     assert missed == ["goal missed"] and np.isclose(by[0], 0.08 - 0.05)
     # Stack: the top block (served from step 5 on) pushed aside while the bottom one is carried.
@@ -40,6 +42,10 @@ def test_each_failure_is_told_apart():
     falling = np.repeat([[0.1, 0.1, Z]], T + 1, axis=0)
     falling[0, 2] = 3 * Z
     assert reasons_of(bottom, falling, goals=[[0.2, 0, Z], [0.2, 0, 3 * Z]], later=[0, 5])[0] == ["block never moved"]
+    # ... nor is that fall a lift: pushed along the table afterwards, the top block was never lifted.
+    pushed = path([0.1, 0.1, Z], [0.13, 0.1, Z])
+    pushed[0, 2] = 3 * Z
+    assert reasons_of(bottom, pushed, goals=[[0.2, 0, Z], [0.2, 0, 3 * Z]], later=[0, 5])[0] == ["block never lifted"]
 
 
 def test_the_report_sums_the_reasons():

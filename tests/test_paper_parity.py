@@ -188,7 +188,7 @@ def test_the_configured_tracking_gain_drives_every_follower_of_a_run(monkeypatch
     initial_demo_episodes(cfg.demo, cfg.env, lambda n, s: make_simulation(cfg, n, s), 0)
     assert used == [[20.0, 20.0, 20.0, 10.0]]
     generated = make_generated_successes(_config("+exp=pick_and_place_generated_successes", "demo.tracking.position_gain=15"))
-    assert generated.gains.tolist() == [15.0, 15.0, 15.0, 10.0]
+    assert generated.tracking.gains.tolist() == [15.0, 15.0, 15.0, 10.0]
     generated.sim.close()
     # A preset without the option (and a config saved before it) tracks as before.
     assert make_train_env(_config("+exp=stack_preplay"), num_worlds=2).transform.follower.gains.tolist() == [10.0] * 4
@@ -200,7 +200,7 @@ def test_a_demo_buffer_tracked_with_another_gain_is_refused(tmp_path):
     save_demo_buffer(augmenter.collect(2), tmp_path / "buffer", augmenter.metadata())
     sim.close()
     cfg = _config("+exp=pick_and_place_human", f"demo.buffer={tmp_path / 'buffer'}", "demo.tracking.position_gain=20")
-    with pytest.raises(ValueError, match="tracked with position gain 10, this run's demo.tracking.position_gain is 20"):
+    with pytest.raises(ValueError, match=r"tracked with other settings than this run's demo.tracking \(position_gain: buffer 10.0, run 20.0\)"):
         initial_demo_episodes(cfg.demo, cfg.env, lambda n, s: make_simulation(cfg, n, s), 0)
     cfg = _config("+exp=pick_and_place_human", f"demo.buffer={tmp_path / 'buffer'}")
     assert initial_demo_episodes(cfg.demo, cfg.env, lambda n, s: make_simulation(cfg, n, s), 0).shape[0] == 2

@@ -9,8 +9,11 @@ noise:                 # drawn per episode; process: authors (the paper code's) 
   sigma: [0.0, 0.3]
   theta: [0.1, 0.5]
   process: authors
-tracking:
+tracking:  # the follower (demos/tracking.py Tracking); these values are the paper's path
   # eq. 4's gain on (target - ee position); 20 keeps a third more stack attempts
   # (docs/BENCHMARKS.md, tracking choices), not the paper presets' buffers.
   position_gain: 10.0
-  clearance: 0.0  # stack: > 0 bends the drag of the bottom block around the top one (demos/augment.py detour)
+  clearance: 0.0         # stack: > 0 bends the drag of the bottom block around the top one (metres)
+  contact_radius: 0.0    # > 0: near a block's start and goal the path moves with the block, not rescaled
+  retarget: false        # the path to a later block (stack's top) starts from where it lies at the turn
+  arrive_tolerance: 0.0  # > 0: the path waits (up to 5 steps) for the hand to arrive before the fingers close

@@ -23,19 +23,18 @@ from torchrl_demoaug.demos.convert import episode_to_demonstration
 from torchrl_demoaug.demos.failures import FailureReport, failure_reasons
 from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import AUTHORS_NOISE, NoiseRanges, OUNoise, Rngs
+from torchrl_demoaug.demos.tracking import GRIPPER_DELAY_STEPS, PAPER_TRACKING, Tracking, track
 from torchrl_demoaug.envs.core import Observation, TaskSimulation
-from torchrl_demoaug.envs.layout import ee_position_and_width
+from torchrl_demoaug.envs.layout import block_position, ee_position
 from torchrl_demoaug.robot import ACTION_DIM
 
 __all__ = [
-    "AUTHORS_GAINS",
-    "GRIPPER_DELAY_STEPS",
     "MAX_SCALE",
-    "TRACKING_GAINS",
     "DemoAugmenter",
     "DemoFollower",
     "NoiseRanges",
     "OUNoise",
+    "Tracking",
     "axis_maps",
     "episode_to_demonstration",
     "generate",
@@ -53,27 +52,15 @@ __all__ = [
 MAX_SCALE = 3.0
 # Spans shorter than this (metres) count as "start and goal coincide": a = 1.
 COINCIDENT_SPAN = 1e-6
-# The P-controlled arm reaches a target a few steps after it is set while the
-# gripper follows within a step; the width target is delayed so that the
-# fingers close when the hand has arrived (docs/DEMOS.md, "Tracking").
-GRIPPER_DELAY_STEPS = 2
-# Gains on (target - [ee_x, ee_y, ee_z, width]): the authors' and this project's.
-AUTHORS_GAINS = 10.0 * np.array([1.0, 1.0, 1.0, 0.07])
-TRACKING_GAINS = 10.0 * np.array([1.0, 1.0, 1.0, 1.0])
-DEFAULT_POSITION_GAIN = float(TRACKING_GAINS[0])
 # A recorded width below this holds the block (the fingers stop on a 4 cm block; the recording
 # commands 0). The detour around the top block eases back over this share of the drag beyond
 # where it passes the block, and fades in and out over this share of the drag's ends.
 CLOSED_WIDTH = 0.01
 DETOUR_WIDTH = 0.35
 DETOUR_ENDS = 0.15
-
-
-def tracking_gains(position_gain: float = DEFAULT_POSITION_GAIN) -> np.ndarray:
-    """This project's gains with another position gain (the gripper's unchanged)."""
-    if not position_gain > 0:
-        raise ValueError(f"tracking position gain must be > 0, got {position_gain}")
-    return np.array([position_gain] * 3 + [TRACKING_GAINS[3]])
+# Most steps an episode's path may be held back for the hand to arrive before the fingers close:
+# the recordings end with 5-10 steps of the placed block at rest to spend.
+MAX_WAIT = 5
 
 
 # -- eq. 1-3: the path for a new episode ------------------------------------------
@@ -165,6 +152,29 @@ def detour(demo: Demonstration, frames: np.ndarray, position: np.ndarray, object
     return bent
 
 
+def keep_contact(demo: Demonstration, frames: np.ndarray, block: np.ndarray, rescaled: np.ndarray,
+                 mapped: np.ndarray, object_starts: np.ndarray, goals: np.ndarray, radius: float) -> np.ndarray:
+    """``mapped [N, S, 3]`` with the path near each block's start and goal moved, not rescaled.
+
+    The rescale (eq. 1-3) multiplies the hand's offset from the block by ``a``: an approach that
+    came down 2 cm beside the block's centre comes down up to 6 cm beside it at ``|a| = 3``, onto
+    the block's edge, and pushes it away. Where the recorded hand is within ``radius`` (across the
+    table) of its block's recorded start (or goal), its path is the recorded one shifted by the
+    block's move (start to new start, goal to new goal), so the hand meets the block as the person's
+    did; the weight falls linearly to the rescaled path at ``radius``. The start and goal
+    themselves map as before. ``radius`` 0: unchanged (the paper's)."""
+    if radius <= 0:
+        return mapped
+    recorded = demo.waypoints[frames, :3]  # [S, 3]
+    result = mapped.copy()
+    for anchors, targets in ((demo.object_starts, object_starts), (demo.goals, goals)):
+        near = np.linalg.norm(recorded[:, :2] - anchors[block, :2], axis=-1)  # [S]
+        weight = np.clip(1.0 - near / radius, 0.0, 1.0)[None, :, None]
+        shifted = recorded + (targets[:, block] - anchors[block])  # [N, S, 3]
+        result += np.where(rescaled, weight * (shifted - mapped), 0.0)
+    return result
+
+
 def first_step_of_each_block(demo: Demonstration, n_steps: int) -> np.ndarray:
     """Per block, the first of ``n_steps`` steps at which the demonstration's path serves it
     (stack: the top block from "switch" on; 0 for a block served from the start)."""
@@ -182,19 +192,22 @@ def rescale(
     max_scale: float = MAX_SCALE,
     gripper_delay: int = GRIPPER_DELAY_STEPS,
     clearance: float = 0.0,
+    contact_radius: float = 0.0,
 ) -> np.ndarray:
     """Per-step targets ``[N, n_steps, 4]`` (ee x, y, z, gripper width) for N new episodes.
 
     ``object_starts``, ``goals``: ``[N, n_obj, 3]``. The position targets are
     the rescaled waypoints (eq. 1-3, one map per segment); the width target of
     step t is the recorded width of step ``t - gripper_delay`` (never rescaled).
-    ``clearance`` > 0 bends stack's drag around the top block (``detour``; 0, the paper's: straight).
+    ``clearance`` > 0 bends stack's drag around the top block (``detour``; 0, the paper's: straight);
+    ``contact_radius`` > 0 keeps the hand's path near a block as recorded (``keep_contact``).
     """
     a, b = axis_maps(demo, object_starts, goals, max_scale)
     frames = _frames_for_steps(demo.n_frames, n_steps)
     block, rescaled = _segment_plan(demo, frames)
     recorded = demo.waypoints[frames, :3]  # [S, 3]
     mapped = a[:, block] * recorded + b[:, block]  # [N, S, 3]
+    mapped = keep_contact(demo, frames, block, rescaled, mapped, object_starts, goals, contact_radius)
     position = detour(demo, frames, np.where(rescaled, mapped, recorded), object_starts, clearance)
     width_frames = frames[np.maximum(np.arange(n_steps) - gripper_delay, 0)]
     width = np.broadcast_to(demo.waypoints[width_frames, 3], (len(a), n_steps))
@@ -202,18 +215,17 @@ def rescale(
 
 
 # -- eq. 4: tracking ------------------------------------------------------------------
-def track(targets: np.ndarray, observation: np.ndarray, noise: np.ndarray, gains: np.ndarray = TRACKING_GAINS):
-    """Actions ``[N, 4]`` = clip(gains * (target - [ee, width]) + noise, -1, 1); ``targets [N, 4]``."""
-    current = ee_position_and_width(observation)
-    return np.clip(gains * (targets - current) + noise, -1.0, 1.0)
-
-
 class DemoFollower:
     """Drives N worlds along demonstration-like paths: rescaled targets, OU noise, P tracking.
 
     ``reset`` when worlds start new episodes; ``act`` every step, passing each
     world's step index (``sim.elapsed_steps``). Pre-play uses it for the
     first steps of an episode; the augmentation for whole episodes.
+
+    ``retarget``: when the path turns to a later block (stack's top block, at "switch"), the rest of
+    the path is rescaled from where that block lies then, not where it started: it drops 4 cm as
+    the episode starts and may land beside where it was drawn, and the bottom block's carry may
+    nudge it (docs/DEMOS.md, "Tracking").
     """
 
     def __init__(
@@ -223,34 +235,66 @@ class DemoFollower:
         n_steps: int,
         noise: NoiseRanges,
         rng: Rngs,
-        gains: np.ndarray = TRACKING_GAINS,
-        gripper_delay: int = GRIPPER_DELAY_STEPS,
-        clearance: float = 0.0,
+        tracking: Tracking = PAPER_TRACKING,
     ):
-        if clearance < 0:
-            raise ValueError(f"tracking.clearance must be >= 0 metres, got {clearance}")
         self.demo = demo
-        self.clearance = clearance
+        self.tracking = tracking
         self.n_steps = n_steps
-        self.gains = np.asarray(gains, dtype=np.float64)
-        self.gripper_delay = gripper_delay
+        self.gains = tracking.gains
         self.noise = OUNoise(num_worlds, ACTION_DIM, noise, rng)
         self.targets = np.zeros((num_worlds, n_steps, ACTION_DIM))
+        self.waited = np.zeros(num_worlds, dtype=np.int64)  # steps each world's path was held back this episode
+        n_objects = len(demo.object_starts)
+        self.object_starts = np.zeros((num_worlds, n_objects, 3))
+        self.goals = np.zeros((num_worlds, n_objects, 3))
+        # (step, block) pairs at which the path turns to a block that was not served from the start
+        turns = first_step_of_each_block(demo, n_steps)
+        self._turns = [(int(step), k) for k, step in enumerate(turns) if step > 0]
 
     def reset(self, mask: np.ndarray | None, object_starts: np.ndarray, goals: np.ndarray) -> None:
         """New episodes in the worlds of ``mask`` (all if None); ``object_starts``, ``goals`` ``[N, n_obj, 3]`` of ALL worlds."""
         worlds = slice(None) if mask is None else np.flatnonzero(mask)
-        self.targets[worlds] = rescale(
-            self.demo, object_starts[worlds], goals[worlds], self.n_steps, gripper_delay=self.gripper_delay,
-            clearance=self.clearance,
-        )
+        self.object_starts[worlds] = object_starts[worlds]
+        self.goals[worlds] = goals[worlds]
+        self.targets[worlds] = self._path(worlds)
+        self.waited[worlds] = 0
         self.noise.reset(mask)
+
+    def _path(self, worlds) -> np.ndarray:
+        tracking = self.tracking
+        return rescale(
+            self.demo, self.object_starts[worlds], self.goals[worlds], self.n_steps,
+            gripper_delay=tracking.gripper_delay, clearance=tracking.clearance, contact_radius=tracking.contact_radius,
+        )
+
+    def _retarget(self, observation: np.ndarray, step: np.ndarray) -> None:
+        """The rest of the path of the worlds turning to a later block now, rescaled from where it lies."""
+        for turn, k in self._turns:
+            worlds = np.flatnonzero(step == turn)
+            if len(worlds):
+                self.object_starts[worlds, k] = observation[worlds, block_position(k)]
+                self.targets[worlds, turn:] = self._path(worlds)[:, turn:]
 
     def act(self, observation: np.ndarray, steps: np.ndarray) -> np.ndarray:
         """Clipped actions ``[N, 4]`` for each world at its step ``steps [N]``."""
-        step = np.minimum(steps, self.n_steps - 1)
+        step = np.clip(np.asarray(steps) - self.waited, 0, self.n_steps - 1)
+        if self.tracking.arrive_tolerance > 0:
+            step = self._wait_for_arrival(observation, step)
+        if self.tracking.retarget:
+            self._retarget(observation, step)
         targets = self.targets[np.arange(len(step)), step]
         return track(targets, observation, self.noise.sample(), self.gains)
+
+    def _wait_for_arrival(self, observation: np.ndarray, step: np.ndarray) -> np.ndarray:
+        """Hold the path one step back where the fingers would start to close before the hand has
+        arrived within ``tracking.arrive_tolerance`` of where they close (at most MAX_WAIT steps an episode)."""
+        worlds = np.arange(len(step))
+        previous = np.maximum(step - 1, 0)
+        closing = (self.targets[worlds, step, 3] < CLOSED_WIDTH) & (self.targets[worlds, previous, 3] >= CLOSED_WIDTH)
+        away = np.linalg.norm(ee_position(observation) - self.targets[worlds, step, :3], axis=-1) > self.tracking.arrive_tolerance
+        wait = closing & away & (step > 0) & (self.waited < MAX_WAIT)
+        self.waited += wait
+        return np.where(wait, previous, step)
 
 
 # -- generation in the batched env --------------------------------------------------------
@@ -268,9 +312,7 @@ class DemoAugmenter:
         demo: Demonstration,
         noise: NoiseRanges = AUTHORS_NOISE,
         seed: int | None = None,
-        gains: np.ndarray = TRACKING_GAINS,
-        gripper_delay: int = GRIPPER_DELAY_STEPS,
-        clearance: float = 0.0,
+        tracking: Tracking = PAPER_TRACKING,
     ):
         if demo.task != sim.task.name:
             raise ValueError(f"a {demo.task!r} demonstration cannot drive the {sim.task.name!r} task")
@@ -278,9 +320,7 @@ class DemoAugmenter:
         self.demo = demo
         self.noise = noise
         self.n_steps = sim.task.max_episode_steps
-        self.follower = DemoFollower(
-            demo, sim.num_worlds, self.n_steps, noise, np.random.default_rng(seed), gains, gripper_delay, clearance
-        )
+        self.follower = DemoFollower(demo, sim.num_worlds, self.n_steps, noise, np.random.default_rng(seed), tracking)
         self.attempts = 0
         self.successes = 0
         self.failures = FailureReport()
@@ -361,9 +401,7 @@ class DemoAugmenter:
             "redraw_solved_starts": self.sim.task.redraw_solved_starts,
             "demo_source": self.demo.source,
             "noise": self.noise.as_dict(),
-            "tracking_gains": self.follower.gains.tolist(),
-            "gripper_delay_steps": self.follower.gripper_delay,
-            "clearance": self.follower.clearance,
+            "tracking": self.follower.tracking.as_dict(),
             "max_scale": MAX_SCALE,
             "attempts": self.attempts,
             "successes": self.successes,

@@ -9,8 +9,10 @@ Reasons, the first that applies, from the episode's block positions:
   another was carried;
 - ``block never moved``: a block that had to move to its goal was never moved more than
   ``MOVED`` across the table (the fingers or the push missed it);
-- ``block dropped``: a block lifted more than ``LIFTED`` off the table ends back on it,
-  away from its goal;
+- ``block never lifted``: a block whose goal is off the table was moved but never lifted
+  (the fingers missed it and pushed it instead);
+- ``block dropped``: a block lifted more than ``LIFTED`` off the table (after resting on
+  it) ends back on it, away from its goal;
 - ``goal missed``: the blocks were moved but one ends farther than the task's distance
   from its goal (by how much is summed apart).
 """
@@ -26,7 +28,7 @@ from torchrl_demoaug.tasks.base import CUBE_HALF_SIZE
 
 MOVED = 0.02  # metres moved across the table that count as "moved" (across: stack's top block drops 4 cm as it starts)
 LIFTED = 0.02  # metres above resting on the table that count as "lifted"
-REASONS = ("physics unstable", "other block hit", "block never moved", "block dropped", "goal missed")
+REASONS = ("physics unstable", "other block hit", "block never moved", "block never lifted", "block dropped", "goal missed")
 
 
 @dataclass
@@ -68,8 +70,13 @@ def failure_reasons(positions: np.ndarray, goals: np.ndarray, success: np.ndarra
     displacement = np.linalg.norm(positions[..., :2] - start[:, None, :, :2], axis=-1)  # across the table: [N, T+1, n_obj]
     final_distance = np.linalg.norm(positions[:, -1] - goals, axis=-1)  # [N, n_obj]
     needs_moving = np.linalg.norm(start - goals, axis=-1) >= threshold
-    lifted = (positions[..., 2] > CUBE_HALF_SIZE + LIFTED).any(1)
-    back_on_table = positions[:, -1, :, 2] < CUBE_HALF_SIZE + LIFTED / 2
+    # Lifted: raised off the table after resting on it (stack's top block starts 4 cm up and
+    # falls, or lands on the bottom block: neither is a lift).
+    on_table = positions[..., 2] < CUBE_HALF_SIZE + LIFTED / 2  # [N, T+1, n_obj]
+    rested = np.cumsum(on_table, axis=1) > 0
+    lifted = (rested & (positions[..., 2] > CUBE_HALF_SIZE + LIFTED)).any(1)
+    back_on_table = on_table[:, -1]
+    must_lift = goals[..., 2] > CUBE_HALF_SIZE + LIFTED  # [N, n_obj]
     reasons, missed_by = [], np.zeros(n)
     for i in range(n):
         if success[i]:
@@ -82,6 +89,8 @@ def failure_reasons(positions: np.ndarray, goals: np.ndarray, success: np.ndarra
             reason = "other block hit"
         elif (needs_moving[i] & away & (displacement[i].max(0) <= MOVED)).any():
             reason = "block never moved"
+        elif (must_lift[i] & away & ~lifted[i]).any():
+            reason = "block never lifted"
         elif (lifted[i] & back_on_table[i] & away).any():
             reason = "block dropped"
         else:

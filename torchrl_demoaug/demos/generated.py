@@ -14,10 +14,11 @@ from collections import deque
 import numpy as np
 from tensordict import TensorDict
 
-from torchrl_demoaug.demos.augment import TRACKING_GAINS, DemoAugmenter
+from torchrl_demoaug.demos.augment import DemoAugmenter
 from torchrl_demoaug.demos.convert import episode_to_demonstration
 from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import AUTHORS_NOISE, NoiseRanges
+from torchrl_demoaug.demos.tracking import PAPER_TRACKING, Tracking
 from torchrl_demoaug.envs.core import TaskSimulation
 
 
@@ -34,11 +35,11 @@ class GeneratedSuccesses:
         noise: NoiseRanges = AUTHORS_NOISE,
         seed: int | None = None,
         max_sources: int = 16,
-        gains: np.ndarray = TRACKING_GAINS,
+        tracking: Tracking = PAPER_TRACKING,
     ):
         self.sim = sim
         self.noise = noise
-        self.gains = gains
+        self.tracking = tracking
         self.rng = np.random.default_rng(seed)
         self.sources: deque[Demonstration] = deque(maxlen=max_sources)
         self.attempts = 0
@@ -85,7 +86,7 @@ class GeneratedSuccesses:
         if not self.sources:
             return None
         demo = self.sources[int(self.rng.integers(len(self.sources)))]
-        augmenter = DemoAugmenter(self.sim, demo, self.noise, seed=int(self.rng.integers(2**63)), gains=self.gains)
+        augmenter = DemoAugmenter(self.sim, demo, self.noise, seed=int(self.rng.integers(2**63)), tracking=self.tracking)
         episodes = augmenter.collect(n_success, max_attempts)
         self.attempts += augmenter.attempts
         self.successes += augmenter.successes

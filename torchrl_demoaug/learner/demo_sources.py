@@ -23,17 +23,11 @@ from tensordict import TensorDict, TensorDictBase
 from tqdm import tqdm
 
 from torchrl_demoaug.demos import format as demo_format
-from torchrl_demoaug.demos.augment import (
-    DEFAULT_POSITION_GAIN,
-    DemoAugmenter,
-    DemoFollower,
-    load_demo_buffer,
-    stack_episodes,
-    tracking_gains,
-)
+from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, load_demo_buffer, stack_episodes
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.nonhuman import agent_demonstration, oracle_demonstration
 from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, load_shipped
+from torchrl_demoaug.demos.tracking import Tracking
 from torchrl_demoaug.envs.core import TaskSimulation
 
 SOURCES = ("none", "human", "non_human", "no_augmentation", "generated_successes")
@@ -55,25 +49,14 @@ def load_demonstration(name_or_path: str, task: str) -> demo_format.Demonstratio
     return demo
 
 
-def position_gain_of(cfg) -> float:
-    """The tracking gain of a ``demo`` or ``preplay`` config (configs saved before the option: the default)."""
-    return float(cfg.get("tracking", {}).get("position_gain", DEFAULT_POSITION_GAIN))
-
-
-def clearance_of(cfg) -> float:
-    """How far a ``demo`` or ``preplay`` config bends stack's drag around the top block (configs saved before the option: 0)."""
-    return float(cfg.get("tracking", {}).get("clearance", 0.0))
-
-
-def tracking_gains_of(cfg):
-    """The follower's gains of a ``demo`` or ``preplay`` config (``tracking.position_gain``)."""
-    return tracking_gains(position_gain_of(cfg))
+def tracking_of(cfg) -> Tracking:
+    """The follower's settings of a ``demo`` or ``preplay`` config (options a saved config lacks: the defaults)."""
+    return Tracking.from_config(cfg.get("tracking"))
 
 
 def _augment(demo, make_sim: MakeSimulation, cfg, seed: int) -> TensorDict:
     sim = make_sim(cfg.num_worlds, seed)
-    augmenter = DemoAugmenter(sim, demo, NoiseRanges.from_config(cfg.noise), seed=seed, gains=tracking_gains_of(cfg),
-                              clearance=clearance_of(cfg))
+    augmenter = DemoAugmenter(sim, demo, NoiseRanges.from_config(cfg.noise), seed=seed, tracking=tracking_of(cfg))
     # A bar: a paper-sized buffer is minutes of physics before the first training step.
     with tqdm(total=cfg.n_episodes, unit="episode", desc="augmenting the demo") as bar:
         episodes = augmenter.collect(cfg.n_episodes, progress=bar.update)
@@ -83,12 +66,12 @@ def _augment(demo, make_sim: MakeSimulation, cfg, seed: int) -> TensorDict:
     return episodes
 
 
-def _replay_recording(demo, make_sim: MakeSimulation, gains) -> TensorDict:
+def _replay_recording(demo, make_sim: MakeSimulation, tracking: Tracking) -> TensorDict:
     """The recorded path tracked once, noise-free, at the recorded start and goal
     (where eq. 1-3 is the identity): the "no augmentation" buffer of one episode."""
     sim = make_sim(1, 0)
     follower = DemoFollower(
-        demo, 1, sim.task.max_episode_steps, NoiseRanges(sigma=(0.0, 0.0)), np.random.default_rng(0), gains
+        demo, 1, sim.task.max_episode_steps, NoiseRanges(sigma=(0.0, 0.0)), np.random.default_rng(0), tracking
     )
     sim.reset_world(0, demo.object_starts, demo.goals)
     follower.reset(None, demo.object_starts[None], demo.goals[None])
@@ -126,12 +109,12 @@ def initial_demo_episodes(cfg, env_cfg, make_sim: MakeSimulation, seed: int) -> 
                 f"{run_scale:g}: its actions would mean something else here; make it again with "
                 f"scripts/augment_demo.py gripper_action_scale={run_scale:g}"
             )
-        buffer_gain, run_gain = meta.get("tracking_gains", [DEFAULT_POSITION_GAIN])[0], position_gain_of(cfg)
-        if buffer_gain != run_gain:
+        differs = tracking_differences(buffer_tracking(meta), tracking_of(cfg))
+        if differs:
             raise ValueError(
-                f"demo buffer {cfg.buffer} was tracked with position gain {buffer_gain:g}, this run's "
-                f"demo.tracking.position_gain is {run_gain:g}: make it with scripts/augment_demo.py "
-                f"tracking.position_gain={run_gain:g}, or set demo.tracking.position_gain={buffer_gain:g}"
+                f"demo buffer {cfg.buffer} was tracked with other settings than this run's demo.tracking "
+                f"({', '.join(differs)}): make it with scripts/augment_demo.py and these tracking.* settings, "
+                f"or set demo.tracking to the buffer's"
             )
         return episodes
     if cfg.source == "human":
@@ -142,4 +125,21 @@ def initial_demo_episodes(cfg, env_cfg, make_sim: MakeSimulation, seed: int) -> 
         else:
             demo = agent_demonstration(task, cfg.policy_run, env_cfg.gripper_action_scale)
         return _augment(demo, make_sim, cfg, seed)
-    return _replay_recording(load_demonstration(cfg.name, task), make_sim, tracking_gains_of(cfg))
+    return _replay_recording(load_demonstration(cfg.name, task), make_sim, tracking_of(cfg))
+
+
+def buffer_tracking(meta: dict) -> Tracking:
+    """The follower settings a demo buffer was made with (buffers made before ``tracking`` was
+    recorded give their gains, delay and clearance; the options added since were off)."""
+    if "tracking" in meta:
+        return Tracking.from_config(meta["tracking"])
+    gains = meta.get("tracking_gains", Tracking().gains.tolist())
+    return Tracking(position_gain=gains[0], gripper_gain=gains[3],
+                    gripper_delay=meta.get("gripper_delay_steps", Tracking().gripper_delay),
+                    clearance=meta.get("clearance", 0.0))
+
+
+def tracking_differences(buffer: Tracking, run: Tracking) -> list[str]:
+    """``["position_gain: buffer 10, run 20", ...]`` for every setting in which they differ."""
+    mine, theirs = buffer.as_dict(), run.as_dict()
+    return [f"{key}: buffer {mine[key]}, run {theirs[key]}" for key in mine if mine[key] != theirs[key]]

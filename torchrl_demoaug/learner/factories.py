@@ -15,7 +15,7 @@ from torchrl_demoaug.demos.generated import GeneratedSuccesses
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.envs import PandaEnv, TaskSimulation
 from torchrl_demoaug.learner.agent import Agent
-from torchrl_demoaug.learner.demo_sources import SOURCES, clearance_of, load_demonstration, tracking_gains_of
+from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration, tracking_of
 from torchrl_demoaug.learner.loss import DDPGHERLoss, cloning_weight
 from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv, ReverseCurriculum
 from torchrl_demoaug.learner.replay import make_replay_buffer
@@ -84,9 +84,10 @@ def validate(cfg: DictConfig) -> None:
     if cfg.preplay.enabled:
         load_demonstration(cfg.preplay.demo, cfg.env.task)
     for group in ("demo", "preplay"):
-        tracking_gains_of(cfg[group])  # a gain <= 0 fails here, naming itself
-        if clearance_of(cfg[group]) < 0:
-            raise ValueError(f"{group}.tracking.clearance={clearance_of(cfg[group])} must be >= 0 metres (0: the paper's straight drag)")
+        try:
+            tracking_of(cfg[group])
+        except ValueError as error:
+            raise ValueError(f"{group}.{error}") from None
     curriculum = cfg.preplay.get("curriculum")
     if curriculum is not None:
         if not cfg.preplay.enabled:
@@ -157,8 +158,7 @@ def make_train_env(cfg: DictConfig, num_worlds: int | None = None, worker: int =
         share=cfg.preplay.share,
         noise=NoiseRanges.from_config(cfg.preplay.noise),
         seed=seed,
-        gains=tracking_gains_of(cfg.preplay),
-        clearance=clearance_of(cfg.preplay),
+        tracking=tracking_of(cfg.preplay),
     )
     return PrePlayEnv(env, preplay)
 
@@ -246,7 +246,7 @@ def make_generated_successes(cfg: DictConfig) -> GeneratedSuccesses | None:
     if cfg.demo.source != "generated_successes":
         return None
     sim = make_simulation(cfg, cfg.demo.num_worlds, cfg.seed)
-    return GeneratedSuccesses(sim, NoiseRanges.from_config(cfg.demo.noise), seed=cfg.seed, gains=tracking_gains_of(cfg.demo))
+    return GeneratedSuccesses(sim, NoiseRanges.from_config(cfg.demo.noise), seed=cfg.seed, tracking=tracking_of(cfg.demo))
 
 
 def make_collector(cfg: DictConfig, env: EnvBase, policy) -> Collector:

@@ -22,9 +22,10 @@ from tensordict import TensorDictBase
 from torchrl.data import Categorical, Composite
 from torchrl.envs import EnvBase, Transform, TransformedEnv
 
-from torchrl_demoaug.demos.augment import TRACKING_GAINS, DemoFollower
+from torchrl_demoaug.demos.augment import DemoFollower
 from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import NoiseRanges
+from torchrl_demoaug.demos.tracking import PAPER_TRACKING, Tracking
 from torchrl_demoaug.learner.evaluation import evaluate
 
 PREPLAY_STREAM = 0x9E37  # spawn key that sets pre-play's stream apart from the worlds'
@@ -39,8 +40,7 @@ class PrePlay(Transform):
         share: float = 0.5,
         noise: NoiseRanges | None = None,
         seed: int | None = None,
-        gains: np.ndarray = TRACKING_GAINS,
-        clearance: float = 0.0,
+        tracking: Tracking = PAPER_TRACKING,
     ):
         super().__init__(in_keys=[], out_keys=["preplay"])
         if not 0.0 <= share <= 1.0:
@@ -48,8 +48,7 @@ class PrePlay(Transform):
         self.share = share
         self.episode_steps = episode_steps
         self.rng = self._stream(seed)
-        self.follower = DemoFollower(demo, num_worlds, episode_steps, noise or NoiseRanges(), self.rng, gains,
-                                     clearance=clearance)
+        self.follower = DemoFollower(demo, num_worlds, episode_steps, noise or NoiseRanges(), self.rng, tracking)
         self.n_objects = demo.object_starts.shape[0]
         self.min_steps = 0  # the shortest pre-play drawn (a ReverseCurriculum's floor) ...
         self.max_steps = episode_steps - 1  # ... and the longest (its judge's band)

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from torchrl_demoaug.demos.augment import TRACKING_GAINS, track
 from torchrl_demoaug.demos.format import REQUIRED_SEGMENTS, Demonstration
+from torchrl_demoaug.demos.tracking import Tracking, track
 from torchrl_demoaug.envs.core import CONTROL_PERIOD, TaskSimulation
 from torchrl_demoaug.envs.layout import ee_position_and_width
 from torchrl_demoaug.robot import ACTION_DIM
@@ -32,14 +32,14 @@ SHOWN_ERROR_CHARACTERS = 160
 class DemoRecorder:
     """One recording session of ``task`` in a one-world sim seeded with ``seed`` (which fixes the scene)."""
 
-    def __init__(self, task: str, mapping: Mapping, seed: int = 0, device: str = "", gains=TRACKING_GAINS):
+    def __init__(self, task: str, mapping: Mapping, seed: int = 0, device: str = ""):
         if task not in REQUIRED_SEGMENTS:
             raise ValueError(f"demonstrations are recorded for {', '.join(REQUIRED_SEGMENTS)}; got task {task!r}")
         self.task = task
         self.mapping = mapping
         self.seed = seed
         self.device = device
-        self.gains = np.asarray(gains, dtype=np.float64)
+        self.gains = Tracking().gains  # the hand is tracked as augmentation tracks a path
         # One physics thread: the same messages then always give the same demonstration (replay.py relies on it).
         self.sim = TaskSimulation(make_task(task), num_worlds=1, seed=seed, num_threads=1)
         self.geometry = PageGeometry(self.sim.worlds.models[0])
