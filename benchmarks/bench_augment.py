@@ -6,6 +6,7 @@
     python benchmarks/bench_augment.py --attempts 64 --repeats 1   # quick look
     python benchmarks/bench_augment.py --demos stack --skip-speed  # one demo's shares
     python benchmarks/bench_augment.py --attempts 512 --skip-speed --default-noise-only  # shares and why attempts fail
+    python benchmarks/bench_augment.py --path-options --attempts 512 --skip-shares --skip-speed  # what each path option buys
     python benchmarks/bench_augment.py --handover --demos stack --skip-shares --skip-speed  # pre-play hand-overs
 
 Prints markdown tables for docs/BENCHMARKS.md. Success share = successful
@@ -130,6 +131,41 @@ def tracking_variants(demos: list[str], attempts: int, num_worlds: int, seed: in
     print()
 
 
+# The path options of demos/tracking.py, each row adding one to the row above (stack's two only
+# on stack, where the other demos have no later block and no drag past another block).
+PATH_OPTIONS = (
+    ("paper (position gain 10)", {}, False),
+    ("position gain 20", {"position_gain": 20.0}, False),
+    ("+ clearance 0.07", {"clearance": 0.07}, True),
+    ("+ retarget", {"retarget": True}, True),
+    ("+ contact radius 0.03", {"contact_radius": 0.03}, False),
+    ("+ arrive tolerance 0.005", {"arrive_tolerance": 0.005}, False),
+)
+
+
+def path_options(demos: list[str], attempts: int, num_worlds: int, seed: int) -> None:
+    """Success share as the path options are added, at the paper presets' env and noise (gripper
+    scale 0.3, redrawn solved starts, the authors' noise process and ranges)."""
+    print("| demo | tracking | attempts | success share | failed attempts by reason |")
+    print("|---|---|---|---|---|")
+    for name in demos:
+        demo = load_shipped(name)
+        options: dict = {}
+        for label, added, stack_only in PATH_OPTIONS:
+            if stack_only and demo.task != "stack":
+                continue
+            options |= added
+            sim = TaskSimulation(make_task(demo.task, redraw_solved_starts=True), num_worlds, seed,
+                                 gripper_action_scale=0.3)
+            augmenter = DemoAugmenter(sim, demo, NoiseRanges(process="authors"), seed=seed, tracking=Tracking(**options))
+            while augmenter.attempts < attempts:
+                augmenter.run_batch()
+            sim.close()
+            print(f"| {name} | {label} | {augmenter.attempts} | {augmenter.successes / augmenter.attempts:.3f} | "
+                  f"{augmenter.failures.summary() or '-'} |", flush=True)
+    print()
+
+
 def handovers(demos: list[str], attempts: int, seed: int, steps: list[int], position_gains: list[float]) -> None:
     """Pre-play's hand-over: the follower drives the first n steps of an episode, then the arm holds
     still (zero actions) to the end; success at the end, in the training env (the paper presets'
@@ -215,6 +251,8 @@ def main() -> None:
     parser.add_argument("--default-noise-only", action="store_true", help="success shares at the default noise only")
     parser.add_argument("--skip-speed", action="store_true")
     parser.add_argument("--tracking", action="store_true", help="also compare the tracking choices with the authors'")
+    parser.add_argument("--path-options", action="store_true",
+                        help="also the success share as each path option is added, at the paper presets' settings")
     parser.add_argument("--handover", action="store_true",
                         help="also success when pre-play hands over at --handover-steps to an arm that holds still")
     parser.add_argument("--handover-steps", type=int, nargs="+", default=[40, 60, 70, 80, 90, 100])
@@ -227,6 +265,8 @@ def main() -> None:
         success_shares(args.demos, args.attempts, args.num_worlds, args.seed, levels)
     if args.tracking:
         tracking_variants(args.demos, args.attempts, args.num_worlds, args.seed)
+    if args.path_options:
+        path_options(args.demos, args.attempts, args.num_worlds, args.seed)
     if args.handover:
         handovers(args.demos, args.attempts, args.seed, args.handover_steps, args.handover_gains)
     if not args.skip_speed:
