@@ -416,3 +416,93 @@ def test_the_stack_drag_bends_around_a_top_block_on_its_line():
     assert np.array_equal(bent[1], straight[1])  # a top block off the line: the path as rescaled
     assert np.allclose(bent[0, [0, -1]], straight[0, [0, -1]]) and np.array_equal(bent[0, 40:], straight[0, 40:])
     assert np.array_equal(bent[..., 2:], straight[..., 2:])  # heights and widths untouched
+
+
+def test_near_a_block_the_path_moves_with_it_instead_of_being_rescaled():
+    demo = load_shipped("pick_and_place")
+    # A new goal three times as far on y as recorded: the rescale triples the hand's offset from the block.
+    starts, goals = np.array([[[0.1, 0.1, 0.02]]]), np.array([[[-0.1, -0.5, 0.12]]])
+    a, _ = axis_maps(demo, starts, goals)
+    assert np.isclose(abs(a[0, 0, 1]), 3.0)
+    plain = rescale(demo, starts, goals, 50)
+    kept = rescale(demo, starts, goals, 50, contact_radius=0.03)
+    assert np.array_equal(rescale(demo, starts, goals, 50, contact_radius=0.0), plain)  # 0: the paper's path
+    frames = np.floor(np.arange(50) * (demo.n_frames - 1) / 49 + 0.5).astype(int)
+    recorded = demo.waypoints[frames, :3]
+    offset = np.linalg.norm(recorded[:, :2] - demo.object_starts[0, :2], axis=-1)
+    near = offset < 0.03  # the approach and grasp, within the radius of the block's start
+    # There the hand keeps the person's offset from the block, moved to the new start: the rescale
+    # is off that path by up to centimetres, the kept path only by what the falling weight leaves.
+    shifted = recorded + (starts[0, 0] - demo.object_starts[0])
+    off_plain = np.linalg.norm(plain[0, near, :2] - shifted[near, :2], axis=-1)
+    off_kept = np.linalg.norm(kept[0, near, :2] - shifted[near, :2], axis=-1)
+    assert off_plain.max() > 0.01
+    np.testing.assert_allclose(off_kept, off_plain * offset[near] / 0.03, atol=1e-12)
+    # ... while far from both ends the path is the rescaled one, and widths never change.
+    far = (offset > 0.03) & (np.linalg.norm(recorded[:, :2] - demo.goals[0, :2], axis=-1) > 0.03)
+    np.testing.assert_array_equal(kept[0, far], plain[0, far])
+    np.testing.assert_array_equal(kept[..., 3], plain[..., 3])
+
+
+def test_retarget_aims_the_top_blocks_path_where_it_lies_at_the_turn():
+    from torchrl_demoaug.demos.augment import first_step_of_each_block
+    from torchrl_demoaug.demos.tracking import Tracking
+    from torchrl_demoaug.envs.layout import block_position
+
+    demo = load_shipped("stack")
+    starts = np.array([[[0.1, -0.1, 0.02], [0.1, 0.1, 0.06]]] * 2)
+    goals = np.array([[[-0.1, 0.0, 0.02], [-0.1, 0.0, 0.06]]] * 2)
+    followers = [DemoFollower(demo, 2, 100, NoiseRanges((0.0, 0.0)), np.random.default_rng(0), Tracking(retarget=r))
+                 for r in (False, True)]
+    turn = first_step_of_each_block(demo, 100)[1]
+    observation = np.zeros((2, 31))
+    observation[:, block_position(0)] = starts[:, 0]
+    observation[:, block_position(1)] = starts[:, 1]
+    observation[1, block_position(1)] = [0.0, 0.15, 0.02]  # world 1's top block fell beside where it was drawn
+    for follower in followers:
+        follower.reset(None, starts, goals)
+        before = follower.targets.copy()
+        follower.act(observation, np.array([turn - 1, turn - 1]))
+        np.testing.assert_array_equal(follower.targets, before)  # nothing changes before the turn
+        follower.act(observation, np.array([turn, turn]))
+    fixed, moved = followers
+    np.testing.assert_array_equal(moved.targets[0], fixed.targets[0])  # world 0's block is where it was drawn
+    np.testing.assert_array_equal(moved.targets[1, :turn], fixed.targets[1, :turn])  # the past is kept
+    expected = rescale(demo, np.array([[starts[1, 0], [0.0, 0.15, 0.02]]]), goals[1:], 100)[0]
+    np.testing.assert_allclose(moved.targets[1, turn:], expected[turn:])
+    assert not np.allclose(moved.targets[1, turn:], fixed.targets[1, turn:])
+
+
+def test_the_path_waits_for_the_hand_before_the_fingers_close():
+    from torchrl_demoaug.demos.augment import CLOSED_WIDTH, MAX_WAIT
+    from torchrl_demoaug.demos.tracking import Tracking
+
+    demo = load_shipped("pick_and_place")
+    starts, goals = np.array([[[0.1, 0.1, 0.02]]] * 2), np.array([[[-0.1, -0.1, 0.12]]] * 2)
+    follower = DemoFollower(demo, 2, 50, NoiseRanges((0.0, 0.0)), np.random.default_rng(0),
+                            Tracking(arrive_tolerance=0.005))
+    follower.reset(None, starts, goals)
+    width = follower.targets[0, :, 3]
+    close = int(np.flatnonzero((width < CLOSED_WIDTH) & (np.roll(width, 1) >= CLOSED_WIDTH))[0])
+    observation = np.zeros((2, 19))
+    observation[0, :3] = follower.targets[0, close, :3]  # world 0's hand is where the fingers close
+    observation[1, :3] = follower.targets[1, close, :3] + [0.0, 0.0, 0.03]  # world 1's is 3 cm above
+    for t in range(close, close + MAX_WAIT + 2):
+        actions = follower.act(observation, np.array([t, t]))
+        assert actions[0, 3] == np.clip(10 * (follower.targets[0, t, 3] - 0.0), -1, 1)  # world 0 goes on
+    assert follower.waited.tolist() == [0, MAX_WAIT]  # world 1 waited, but never more than MAX_WAIT steps
+    follower.reset(np.array([False, True]), starts, goals)
+    assert follower.waited.tolist() == [0, 0]
+
+
+def test_tracking_settings_are_checked_and_named():
+    from torchrl_demoaug.demos.tracking import Tracking
+
+    assert Tracking.from_config({"position_gain": 20}) == Tracking(position_gain=20.0)
+    for bad, message in [({"position_gain": 0}, "position_gain must be > 0"),
+                         ({"retarget": 1}, "retarget must be true or false"),
+                         ({"clearance": -0.1}, "clearance must be >= 0 metres"),
+                         ({"gripper_delay": 1.5}, "gripper_delay must be a whole number"),
+                         ({"clearence": 0.07}, "unknown tracking option.s. clearence")]:
+        with pytest.raises(ValueError, match=message):
+            Tracking.from_config(bad)
