@@ -7,6 +7,7 @@
     python benchmarks/bench_augment.py --demos stack --skip-speed  # one demo's shares
     python benchmarks/bench_augment.py --attempts 512 --skip-speed --default-noise-only  # shares and why attempts fail
     python benchmarks/bench_augment.py --path-options --attempts 512 --skip-shares --skip-speed  # what each path option buys
+    python benchmarks/bench_augment.py --recordings my/*.txt --attempts 256 --skip-shares --skip-speed  # your recordings
     python benchmarks/bench_augment.py --handover --demos stack --skip-shares --skip-speed  # pre-play hand-overs
 
 Prints markdown tables for docs/BENCHMARKS.md. Success share = successful
@@ -29,6 +30,7 @@ import time
 import numpy as np
 
 from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower
+from torchrl_demoaug.demos.format import DemoFormatError
 from torchrl_demoaug.demos.noise import DEFAULT_OU_DT, NoiseRanges
 from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, import_oculus, load_shipped
 from torchrl_demoaug.demos.tracking import AUTHORS_GRIPPER_GAIN, Tracking
@@ -166,6 +168,40 @@ def path_options(demos: list[str], attempts: int, num_worlds: int, seed: int) ->
     print()
 
 
+def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int) -> None:
+    """Any VR recordings, imported with the importer's defaults as the first task whose cut they
+    pass: the success share with the paper's path and with every path option, at the paper
+    presets' settings; a recording no task's cut accepts is listed with the push cut's refusal."""
+    all_options = {key: value for _, added, _ in PATH_OPTIONS for key, value in added.items()}
+    print("| recording | task (style) | paper path | every path option | failed attempts by reason (every option) |")
+    print("|---|---|---|---|---|")
+    for path in paths:
+        demo, refusals = None, []
+        for task in ("stack", "pick_and_place", "push"):
+            try:
+                demo = import_oculus(path, task)
+                break
+            except DemoFormatError as error:
+                refusals.append(str(error).split(": ", 1)[-1])
+        name = os.path.basename(path)
+        if demo is None:
+            print(f"| {name} | refused | - | - | push: {refusals[-1]} |", flush=True)
+            continue
+        shares = []
+        for options in ({}, all_options):
+            sim = TaskSimulation(make_task(demo.task, redraw_solved_starts=True), num_worlds, seed,
+                                 gripper_action_scale=0.3)
+            augmenter = DemoAugmenter(sim, demo, NoiseRanges(process="authors"), seed=seed, tracking=Tracking(**options))
+            while augmenter.attempts < attempts:
+                augmenter.run_batch()
+            sim.close()
+            shares.append(augmenter.successes / augmenter.attempts)
+        style = f" ({demo.source['style']})" if demo.source.get("style") else ""
+        print(f"| {name} | {demo.task}{style} | {shares[0]:.3f} | {shares[1]:.3f} | {augmenter.failures.summary() or '-'} |",
+              flush=True)
+    print()
+
+
 def handovers(demos: list[str], attempts: int, seed: int, steps: list[int], position_gains: list[float]) -> None:
     """Pre-play's hand-over: the follower drives the first n steps of an episode, then the arm holds
     still (zero actions) to the end; success at the end, in the training env (the paper presets'
@@ -253,6 +289,8 @@ def main() -> None:
     parser.add_argument("--tracking", action="store_true", help="also compare the tracking choices with the authors'")
     parser.add_argument("--path-options", action="store_true",
                         help="also the success share as each path option is added, at the paper presets' settings")
+    parser.add_argument("--recordings", nargs="+", default=[], metavar="TXT",
+                        help="also VR recordings of your own: their success shares with the paper's path and every option")
     parser.add_argument("--handover", action="store_true",
                         help="also success when pre-play hands over at --handover-steps to an arm that holds still")
     parser.add_argument("--handover-steps", type=int, nargs="+", default=[40, 60, 70, 80, 90, 100])
@@ -267,6 +305,8 @@ def main() -> None:
         tracking_variants(args.demos, args.attempts, args.num_worlds, args.seed)
     if args.path_options:
         path_options(args.demos, args.attempts, args.num_worlds, args.seed)
+    if args.recordings:
+        recordings(args.recordings, args.attempts, args.num_worlds, args.seed)
     if args.handover:
         handovers(args.demos, args.attempts, args.seed, args.handover_steps, args.handover_gains)
     if not args.skip_speed:

@@ -1,6 +1,7 @@
 # python scripts/import_recording.py my_recording.txt task=pick_and_place [style=drag] [attempts=128]
 # Imports a VR recording with the automatic cut (docs/DEMOS.md, "The automatic cut"),
-# prints the cut and why, writes a figure of it, and runs a short augmentation.
+# prints the cut and why, writes a figure of it, and runs a short augmentation (kept and
+# failed attempts drawn apart in a second figure).
 
 task: pick_and_place
 style: null                 # push only: pickup or drag (null: found from the recording)
@@ -13,6 +14,13 @@ segment_frames: null        # e.g. {z_start: 260} or {switch: 340}
 attempts: 128               # augmentation attempts for the success share (0: skip it)
 # The training env's settings (conf/env): gripper scale 0.3 and the authors' noise process.
 gripper_action_scale: 0.3
+redraw_solved_starts: true
 noise_process: authors
+tracking:                   # the follower (docs/DEMOS.md, "Path options"); these are the paper's path
+  position_gain: 10.0
+  clearance: 0.0
+  contact_radius: 0.0
+  retarget: false
+  arrive_tolerance: 0.0
 seed: 0
 out_dir: outputs/import_recording   # <out_dir>/<file stem>_cut.png and <file stem>.jsonl go here

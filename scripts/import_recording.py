@@ -10,8 +10,10 @@ writes ``<out_dir>/<stem>_cut.png`` (position and gripper width over the
 frames with the cut and the segments marked, and the 3-D path) and the
 cut demonstration ``<out_dir>/<stem>.jsonl`` (usable as demo.name= of
 scripts/augment_demo.py), then runs ``attempts`` augmentation attempts at
-the training settings and prints the success share. A recording that does
-not do the task is refused with what is missing. Settings:
+the training settings and prints the success share, why the failed attempts
+failed, and how much of the start and goal area the kept ones cover; the
+figure ``<out_dir>/<stem>_attempts.png`` draws kept and failed attempts
+apart. A recording that does not do the task is refused with what is missing. Settings:
 conf/import_recording.yaml, overridden as key=value after the file.
 """
 
@@ -25,27 +27,84 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+import torch
 from omegaconf import OmegaConf
 
 from torchrl_demoaug.demos.augment import DemoAugmenter
 from torchrl_demoaug.demos.format import DemoFormatError, Demonstration
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.oculus import MAX_FINGER, auto_cut, import_oculus, read_vr_frames, vr_to_sim
+from torchrl_demoaug.demos.tracking import Tracking
 from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.envs.layout import ee_position
 from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.tasks import make_task
 
 CONF = Path(__file__).resolve().parents[1] / "conf" / "import_recording.yaml"
+PATHS_DRAWN = 40  # hand paths drawn per kind (kept, failed) in the attempts figure
+COVERAGE_CELL = 0.03  # metres: the grid of the coverage maps
 
 
-def success_share(demo: Demonstration, attempts: int, scale: float, process: str, seed: int) -> tuple[int, int]:
-    """(successes, attempts) of the augmentation, measured as benchmarks/parity_checks.py does (64 worlds)."""
-    sim = TaskSimulation(make_task(demo.task), num_worlds=64, seed=seed, gripper_action_scale=scale)
-    augmenter = DemoAugmenter(sim, demo, NoiseRanges(process=process), seed=seed)
-    while augmenter.attempts < attempts:
-        augmenter.run_batch()
+def augment_attempts(demo: Demonstration, cfg) -> tuple[DemoAugmenter, dict]:
+    """``cfg.attempts`` augmentation attempts at the training settings (64 worlds), and what each
+    did: ``starts``, ``goals [A, n_obj, 3]``, ``hand [A, T+1, 3]``, ``success [A]``, ``reasons [A]``."""
+    task = make_task(demo.task, redraw_solved_starts=cfg.redraw_solved_starts)
+    sim = TaskSimulation(task, num_worlds=64, seed=cfg.seed, gripper_action_scale=cfg.gripper_action_scale)
+    augmenter = DemoAugmenter(sim, demo, NoiseRanges(process=cfg.noise_process), seed=cfg.seed,
+                              tracking=Tracking.from_config(cfg.tracking))
+    parts: dict[str, list] = {"starts": [], "goals": [], "hand": [], "success": [], "reasons": []}
+    n_objects = len(demo.object_starts)
+    while augmenter.attempts < cfg.attempts:
+        episodes, success = augmenter.run_batch()
+        parts["starts"].append(episodes["achieved_goal"][:, 0].numpy().reshape(-1, n_objects, 3))
+        parts["goals"].append(episodes["desired_goal"][:, 0].numpy().reshape(-1, n_objects, 3))
+        hand = torch.cat([episodes["observation"][:, :1], episodes["next", "observation"]], dim=1)
+        parts["hand"].append(ee_position(hand.numpy()))
+        parts["success"].append(success)
+        parts["reasons"].append(augmenter.batch_reasons)
     sim.close()
-    return augmenter.successes, augmenter.attempts
+    return augmenter, {key: np.concatenate(value) for key, value in parts.items()}
+
+
+def coverage(points: np.ndarray, kept: np.ndarray, cell: float = COVERAGE_CELL) -> tuple[int, int]:
+    """(cells with a kept attempt, cells with any attempt) of a ``cell``-metre grid over ``points [A, 2]``."""
+    cells = np.floor(points / cell).astype(np.int64)
+    reached = {tuple(c) for c in cells}
+    return len({tuple(c) for c in cells[kept]}), len(reached)
+
+
+def plot_attempts(demo: Demonstration, attempts: dict, out: Path) -> list[str]:
+    """The hands' paths of kept and failed attempts apart (top view), and where the kept ones
+    started and ended (each block's start, block 0's goal) beside the failed ones, by reason.
+    Returns one coverage line per map."""
+    kept, reasons = attempts["success"], attempts["reasons"]
+    maps = [(f"block {k} start", attempts["starts"][:, k, :2]) for k in range(len(demo.object_starts))]
+    maps.append(("block 0 goal", attempts["goals"][:, 0, :2]))
+    fig, axes = plt.subplots(1, 1 + len(maps), figsize=(5 * (1 + len(maps)), 5))
+    ax = axes[0]
+    for i in np.flatnonzero(~kept)[:PATHS_DRAWN]:
+        ax.plot(*attempts["hand"][i, :, :2].T, color="tab:red", lw=0.6, alpha=0.6)
+    for i in np.flatnonzero(kept)[:PATHS_DRAWN]:
+        ax.plot(*attempts["hand"][i, :, :2].T, color="tab:green", lw=0.6, alpha=0.6)
+    ax.set_title(f"hand paths: kept (green) and failed (red), up to {PATHS_DRAWN} each")
+    lines = []
+    for ax, (label, points) in zip(axes[1:], maps, strict=True):
+        ax.scatter(*points[kept].T, s=8, color="tab:green", label=f"kept ({kept.sum()})")
+        for reason in sorted(set(reasons[~kept])):
+            where = reasons == reason
+            ax.scatter(*points[where].T, s=14, marker="x", label=f"{reason} ({where.sum()})")
+        hit, reached = coverage(points, kept)
+        lines.append(f"{label}: kept attempts in {hit} of the {reached} {COVERAGE_CELL * 100:.0f} cm cells the attempts reached")
+        ax.set_title(f"{label}: kept in {hit} of {reached} cells")
+        ax.legend(fontsize=7)
+    for ax in axes:
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return lines
 
 
 def plot_cut(path: Path, demo: Demonstration, out: Path) -> None:
@@ -116,9 +175,14 @@ def main(argv: list[str]) -> int:
     saved = demo.save(out_dir / f"{path.stem}.jsonl")
     print(f"figure: {figure}\ndemonstration: {saved}")
     if cfg.attempts > 0:
-        successes, attempts = success_share(demo, cfg.attempts, cfg.gripper_action_scale, cfg.noise_process, cfg.seed)
+        augmenter, attempts = augment_attempts(demo, cfg)
         print(f"augmentation (gripper scale {cfg.gripper_action_scale}, {cfg.noise_process} noise): "
-              f"{successes} of {attempts} attempts succeeded, share {successes / attempts:.3f}")
+              f"{augmenter.successes} of {augmenter.attempts} attempts succeeded, share "
+              f"{augmenter.successes / augmenter.attempts:.3f}; failed: {augmenter.failures.summary() or 'none'}")
+        figure = out_dir / f"{path.stem}_attempts.png"
+        for line in plot_attempts(demo, attempts, figure):
+            print(f"  coverage, {line}")
+        print(f"attempts figure: {figure}")
     return 0
 
 

@@ -246,3 +246,26 @@ def test_a_pick_and_place_cut_ends_before_a_release(tmp_path):
     demo = import_oculus(write(tmp_path, lines), "pick_and_place")
     assert demo.source["cut_events"]["release_0"] == 560 and demo.source["trim_end"] == 559
     assert demo.waypoints[-1, 3] < 0.04
+
+
+def test_import_recording_says_why_attempts_fail_and_what_they_cover(tmp_path):
+    """The importer's command on an unseen push: the cut, the share with its reasons, the coverage
+    maps and the figure of kept and failed attempts."""
+    import re
+    import subprocess
+    import sys
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "import_recording.py"
+    done = subprocess.run([sys.executable, str(script), str(UNSEEN_DIR / "test55.txt"), "task=push", "attempts=64",
+                           f"out_dir={tmp_path}", "tracking.position_gain=20"],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    out = done.stdout
+    share = float(out.split("share ")[1].split(";")[0])
+    assert 0.3 < share < 1.0 and "failed: goal missed" in out  # measured 0.70: some fail, each with a reason
+    coverage = [line for line in out.splitlines() if line.strip().startswith("coverage, block 0")]
+    assert len(coverage) == 2  # the block's start and its goal
+    for line in coverage:
+        hit, reached = (int(n) for n in re.search(r"in (\d+) of the (\d+)", line).groups())
+        assert 0 < hit < reached <= 64
+    assert (tmp_path / "test55_attempts.png").stat().st_size > 0 and (tmp_path / "test55_cut.png").stat().st_size > 0

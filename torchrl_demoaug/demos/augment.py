@@ -324,6 +324,7 @@ class DemoAugmenter:
         self.attempts = 0
         self.successes = 0
         self.failures = FailureReport()
+        self.batch_reasons = np.zeros(0, dtype=object)
         self._first_step_of_block = first_step_of_each_block(demo, self.n_steps)
 
     def run_batch(self) -> tuple[TensorDict, np.ndarray]:
@@ -346,9 +347,12 @@ class DemoAugmenter:
         success = obs.is_success & ~unstable
         self.attempts += n
         self.successes += int(success.sum())
-        self.failures.add(*failure_reasons(
+        reasons, missed_by = failure_reasons(
             np.stack([o.achieved_goal for o in observations], 1).reshape(n, steps + 1, -1, 3),
-            sim.goals, success, unstable, sim.task.distance_threshold, self._first_step_of_block))
+            sim.goals, success, unstable, sim.task.distance_threshold, self._first_step_of_block)
+        self.failures.add(reasons, missed_by)
+        self.batch_reasons = np.full(n, "", dtype=object)  # the last batch's reason per world ("": a success)
+        self.batch_reasons[~success] = reasons
         return stack_episodes(observations, actions, rewards), success
 
     def _reset_all(self) -> Observation:
