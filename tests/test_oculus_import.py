@@ -258,7 +258,7 @@ def test_import_recording_says_why_attempts_fail_and_what_they_cover(tmp_path):
     script = Path(__file__).resolve().parents[1] / "scripts" / "import_recording.py"
     done = subprocess.run([sys.executable, str(script), str(UNSEEN_DIR / "test55.txt"), "task=push", "attempts=64",
                            f"out_dir={tmp_path}", "tracking.position_gain=20"],
-                          capture_output=True, text=True, timeout=600)
+                          check=False, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     out = done.stdout
     share = float(out.split("share ")[1].split(";")[0])
