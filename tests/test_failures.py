@@ -15,12 +15,13 @@ def path(start, end, lift=0.0, steps=T):
     return points
 
 
-def reasons_of(*blocks, goals, unstable=False, later=None, threshold=0.05):
+def reasons_of(*blocks, goals, unstable=False, later=None, threshold=0.05, tilts=None):
     positions = np.stack(blocks, axis=1)[None]  # [1, T+1, n_obj, 3]
     goals = np.asarray(goals, float)[None]
     final = np.linalg.norm(positions[0, -1] - goals[0], axis=-1)
     success = np.array([bool((final < threshold).all()) and not unstable])  # as the augmenter counts it
-    return failure_reasons(positions, goals, success, np.array([unstable]), threshold, later)
+    tilts = None if tilts is None else np.asarray(tilts, float).reshape(1, -1, len(blocks))
+    return failure_reasons(positions, goals, success, np.array([unstable]), threshold, later, tilts)
 
 
 def test_each_failure_is_told_apart():
@@ -32,6 +33,11 @@ def test_each_failure_is_told_apart():
     assert dropped == ["block dropped"]
     pushed, _ = reasons_of(path([0, 0, Z], [0.03, 0, Z]), goals=[[0.1, 0.0, 0.2]])
     assert pushed == ["block never lifted"]  # its goal is in the air: the fingers missed it
+    rolled = np.zeros(T + 1)
+    rolled[4:] = np.pi / 2  # the drag rolled the block onto its side at step 4
+    tipped, _ = reasons_of(path([0, 0, Z], [0.03, 0, Z]), goals=[goal], tilts=rolled)
+    assert tipped == ["block tipped over"]
+    assert reasons_of(path([0, 0, Z], goal), goals=[goal], tilts=rolled)[0] == []  # tipped but at its goal: a success
     missed, by = reasons_of(path([0, 0, Z], [0.18, 0, Z]), goals=[goal])
     assert missed == ["goal missed"] and np.isclose(by[0], 0.08 - 0.05)
     # Stack: the top block (served from step 5 on) pushed aside while the bottom one is carried.

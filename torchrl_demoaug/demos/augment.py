@@ -25,7 +25,7 @@ from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import AUTHORS_NOISE, NoiseRanges, OUNoise, Rngs
 from torchrl_demoaug.demos.tracking import GRIPPER_DELAY_STEPS, PAPER_TRACKING, Tracking, track
 from torchrl_demoaug.envs.core import Observation, TaskSimulation
-from torchrl_demoaug.envs.layout import block_position, ee_position
+from torchrl_demoaug.envs.layout import block_position, block_tilt, ee_position
 from torchrl_demoaug.robot import ACTION_DIM
 
 __all__ = [
@@ -347,9 +347,11 @@ class DemoAugmenter:
         success = obs.is_success & ~unstable
         self.attempts += n
         self.successes += int(success.sum())
+        trajectory = np.stack([o.observation for o in observations], 1)  # [N, T+1, obs]
+        tilts = np.stack([block_tilt(trajectory, k) for k in range(len(self.demo.object_starts))], -1)
         reasons, missed_by = failure_reasons(
             np.stack([o.achieved_goal for o in observations], 1).reshape(n, steps + 1, -1, 3),
-            sim.goals, success, unstable, sim.task.distance_threshold, self._first_step_of_block)
+            sim.goals, success, unstable, sim.task.distance_threshold, self._first_step_of_block, tilts)
         self.failures.add(reasons, missed_by)
         self.batch_reasons = np.full(n, "", dtype=object)  # the last batch's reason per world ("": a success)
         self.batch_reasons[~success] = reasons

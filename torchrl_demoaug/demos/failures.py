@@ -9,6 +9,8 @@ Reasons, the first that applies, from the episode's block positions:
   another was carried;
 - ``block never moved``: a block that had to move to its goal was never moved more than
   ``MOVED`` across the table (the fingers or the push missed it);
+- ``block tipped over``: a block that ends away from its goal leaned more than 45 degrees at
+  some step (a drag or a push rolled it over instead of sliding it);
 - ``block never lifted``: a block whose goal is off the table was moved but never lifted
   (the fingers missed it and pushed it instead);
 - ``block dropped``: a block lifted more than ``LIFTED`` off the table (after resting on
@@ -28,7 +30,9 @@ from torchrl_demoaug.tasks.base import CUBE_HALF_SIZE
 
 MOVED = 0.02  # metres moved across the table that count as "moved" (across: stack's top block drops 4 cm as it starts)
 LIFTED = 0.02  # metres above resting on the table that count as "lifted"
-REASONS = ("physics unstable", "other block hit", "block never moved", "block never lifted", "block dropped", "goal missed")
+REASONS = ("physics unstable", "other block hit", "block never moved", "block tipped over", "block never lifted",
+           "block dropped", "goal missed")
+TIPPED = np.pi / 4  # radians a block's up axis leans at most before it counts as tipped over
 
 
 @dataclass
@@ -58,12 +62,14 @@ class FailureReport:
 
 
 def failure_reasons(positions: np.ndarray, goals: np.ndarray, success: np.ndarray, unstable: np.ndarray,
-                    threshold: float, later_blocks_from: np.ndarray | None = None) -> tuple[list[str], np.ndarray]:
+                    threshold: float, later_blocks_from: np.ndarray | None = None,
+                    tilts: np.ndarray | None = None) -> tuple[list[str], np.ndarray]:
     """The reason of every failed episode, and how far beyond ``threshold`` its worst block ended.
 
     ``positions [N, T+1, n_obj, 3]``: the blocks over the episode; ``goals [N, n_obj, 3]``;
     ``success``, ``unstable [N]``; ``later_blocks_from [n_obj]``: per block, the first step at
-    which the path turns to it (0 for blocks handled from the start; None: all 0)."""
+    which the path turns to it (0 for blocks handled from the start; None: all 0); ``tilts
+    [N, T+1, n_obj]``: each block's lean in radians (``envs.layout.block_tilt``; None: never tipped)."""
     n, steps, n_obj = positions.shape[0], positions.shape[1], positions.shape[2]
     later = np.zeros(n_obj, dtype=np.int64) if later_blocks_from is None else np.asarray(later_blocks_from)
     start = positions[:, 0]
@@ -77,6 +83,7 @@ def failure_reasons(positions: np.ndarray, goals: np.ndarray, success: np.ndarra
     lifted = (rested & (positions[..., 2] > CUBE_HALF_SIZE + LIFTED)).any(1)
     back_on_table = on_table[:, -1]
     must_lift = goals[..., 2] > CUBE_HALF_SIZE + LIFTED  # [N, n_obj]
+    tipped = np.zeros((n, n_obj), dtype=bool) if tilts is None else (tilts > TIPPED).any(1)
     reasons, missed_by = [], np.zeros(n)
     for i in range(n):
         if success[i]:
@@ -89,6 +96,8 @@ def failure_reasons(positions: np.ndarray, goals: np.ndarray, success: np.ndarra
             reason = "other block hit"
         elif (needs_moving[i] & away & (displacement[i].max(0) <= MOVED)).any():
             reason = "block never moved"
+        elif (tipped[i] & away).any():
+            reason = "block tipped over"
         elif (must_lift[i] & away & ~lifted[i]).any():
             reason = "block never lifted"
         elif (lifted[i] & back_on_table[i] & away).any():

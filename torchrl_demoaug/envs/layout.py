@@ -66,6 +66,14 @@ def gripper_width(observation):
     return observation[..., GRIPPER_WIDTH.start]
 
 
+def block_tilt(observation, k: int):
+    """``[...]``: how far block ``k``'s up axis leans from the world's z, in radians (0: resting on
+    a face as it started; pi / 2: tipped onto a side; numpy only). From the Euler angles xyz:
+    the rotation's zz entry is cos(roll) * cos(pitch)."""
+    euler = observation[..., block_entries(k)][..., BLOCK_EULER]
+    return np.arccos(np.clip(np.cos(euler[..., 0]) * np.cos(euler[..., 1]), -1.0, 1.0))
+
+
 def ee_position_and_width(observation):
     """``[..., 4]``: end-effector x, y, z and gripper width, what demonstrations record and tracking follows."""
     return np.concatenate([observation[..., EE_POSITION], observation[..., GRIPPER_WIDTH]], axis=-1)

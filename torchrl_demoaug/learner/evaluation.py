@@ -11,6 +11,7 @@ import torch
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from torchrl_demoaug.demos.failures import FailureReport, failure_reasons
+from torchrl_demoaug.envs.layout import block_tilt
 
 EVALUATION_FILE = "evaluation.json"  # a run's final policy scored by scripts/evaluate.py --save, filed with its record
 TRANSFER_FILE = "transfer.json"  # ... and in a second simulator (evaluate.py --sim panda-gym --save), filed likewise
@@ -69,9 +70,11 @@ def evaluate_with_reasons(env, policy, first_step_of_block=None) -> tuple[float,
     positions = achieved.reshape(episodes, steps, -1, 3)
     goals = rollout["desired_goal"][:, 0].numpy().reshape(episodes, -1, 3)
     success = rollout["next", "is_success"][:, -1].reshape(-1).numpy()
+    observations = torch.cat([rollout["observation"][:, :1], rollout["next", "observation"]], 1).numpy()
+    tilts = np.stack([block_tilt(observations, k) for k in range(positions.shape[2])], -1)
     report = FailureReport()
     report.add(*failure_reasons(positions, goals, success, np.zeros(episodes, dtype=bool),
-                                env.task.distance_threshold, first_step_of_block))
+                                env.task.distance_threshold, first_step_of_block, tilts))
     return float(success.mean()), report
 
 
