@@ -262,7 +262,11 @@ def test_import_recording_says_why_attempts_fail_and_what_they_cover(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     out = done.stdout
     share = float(out.split("share ")[1].split(";")[0])
-    assert 0.3 < share < 1.0 and "failed: goal missed" in out  # measured 0.70: some fail, each with a reason
+    from torchrl_demoaug.demos.failures import REASONS
+
+    assert 0.3 < share < 1.0  # measured 0.70: some attempts fail, and each gets a reason
+    failed = out.split("failed: ")[1].splitlines()[0]
+    assert failed and all(re.match(r"([a-z ]+) \d+", part).group(1) in REASONS for part in failed.split(", "))
     coverage = [line for line in out.splitlines() if line.strip().startswith("coverage, block 0")]
     assert len(coverage) == 2  # the block's start and its goal
     for line in coverage:
