@@ -103,6 +103,37 @@ def test_latency_delays_the_actions_effect(latency):
     np.testing.assert_allclose(late_z[latency:], plain_z[: 6 - latency], atol=2e-3)
 
 
+def test_reach_scale_scales_each_axis_of_the_displacement():
+    # At half scale the arm moves about half as far along each axis for the same action.
+    r = Randomization(action_gain_scale=(0.5, 0.5))
+    for move in ([1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]):
+        plain = TaskSimulation(make_task("reach"), 1, seed=0)
+        slow = TaskSimulation(make_task("reach"), 1, seed=0, randomization=r)
+        np.testing.assert_array_equal(slow.draws[0].action_gain_scale, [0.5, 0.5, 0.5])
+        axis = int(np.argmax(move))
+        start = plain.worlds.site_pos[0, axis]
+        plain_step = plain.step(np.array([move])).obs.observation[0, axis] - start
+        slow_step = slow.step(np.array([move])).obs.observation[0, axis] - start
+        assert plain_step > 0.01 and 0.4 < slow_step / plain_step < 0.75
+    wide = TaskSimulation(make_task("reach"), 64, seed=0, randomization=Randomization(action_gain_scale=(0.35, 1.7)))
+    gains = np.stack([d.action_gain_scale for d in wide.draws])
+    assert gains.shape == (64, 3) and 0.35 <= gains.min() and gains.max() <= 1.7
+    assert np.std(gains[:, 0] - gains[:, 2]) > 0.1  # the axes are drawn apart
+
+
+def test_start_gripper_width_opens_the_fingers_at_each_episode_start():
+    r = Randomization(start_gripper_width=(0.0, 0.08))
+    sim = TaskSimulation(make_task("pick_and_place"), 16, seed=0, randomization=r)
+    widths = sim.observe().observation[:, 6]
+    np.testing.assert_allclose(widths, [d.start_gripper_width for d in sim.draws], atol=1e-9)
+    assert widths.min() < 0.02 and widths.max() > 0.06
+    # Held, not sprung back to the neutral 8 cm, by a zero gripper action.
+    held = sim.step(np.zeros((16, 4))).obs.observation[:, 6]
+    np.testing.assert_allclose(held, widths, atol=2e-3)
+    assert TaskSimulation(make_task("pick_and_place"), 1, seed=0).draws[0] is None  # none: no draws at all
+    assert PRESETS["light"].start_gripper_width is None  # the older presets keep the neutral opening
+
+
 def test_observation_noise_and_dropout_touch_only_the_observed_blocks():
     r = Randomization(obs_position_noise=(0.002, 0.002), obs_dropout=(0.5, 0.5))
     plain = TaskSimulation(make_task("push"), 8, seed=0)
@@ -128,6 +159,8 @@ def test_observation_noise_and_dropout_touch_only_the_observed_blocks():
         ({"action_latency": (0, 1.5)}, "action_latency"),
         ({"obs_dropout": (0.0, 1.0)}, "obs_dropout"),
         ({"obs_position_noise": (float("nan"), 0.0)}, "obs_position_noise"),
+        ({"action_gain_scale": (0.0, 1.0)}, "action_gain_scale"),
+        ({"start_gripper_width": (0.0, 0.1)}, "start_gripper_width"),
     ],
 )
 def test_bad_ranges_are_refused_naming_the_field(kwargs, field):
@@ -141,7 +174,7 @@ def test_min_above_max_says_so():
 
 
 def test_unknown_preset_lists_the_known_ones():
-    with pytest.raises(ValueError, match="known presets: none, light, paper_hardware"):
+    with pytest.raises(ValueError, match="known presets: none, light, paper_hardware, transfer"):
         preset("heavy")
     with pytest.raises(ValueError, match="unknown randomisation factor"):
         Randomization.from_config({"friction": [0, 1]})

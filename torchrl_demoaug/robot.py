@@ -78,6 +78,11 @@ class Panda:
         ctrl[self.arm_actuators] = NEUTRAL_ARM_QPOS
         ctrl[self.gripper_actuator] = MAX_GRIPPER_WIDTH
 
+    def open_fingers(self, qpos: np.ndarray, ctrl: np.ndarray, width: float) -> None:
+        """One world's fingers ``width`` m apart, and held there, in its ``qpos`` and ``ctrl``."""
+        qpos[self.finger_qpos_adr] = width / 2
+        ctrl[self.gripper_actuator] = width
+
     # -- control --------------------------------------------------------------------
     def control(
         self,

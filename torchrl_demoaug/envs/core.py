@@ -88,6 +88,7 @@ class TaskSimulation:
         # Decided once: step and observe are the hot path, and the flags are derived from every range.
         self._randomized = not self.randomization.is_none
         self._delays_actions = self.randomization.latency
+        self._scales_reach = self.randomization.action_gain_scale != (1.0, 1.0)
         self._senses = self.randomization.sensing
         self.num_worlds = num_worlds
         model = build_model(task.objects, task.targets)
@@ -179,6 +180,7 @@ class TaskSimulation:
             "bias_kv": model.actuator_biasprm[arm, 2].copy(),
         }
         self.action_latency = np.zeros(n, dtype=np.int64)
+        self._reach_scale = np.ones((n, 3))
         self._action_history = np.zeros((r.action_latency[1] + 1, n, ACTION_DIM))
         self._obs_position_noise = np.zeros(n)
         self._obs_angle_noise = np.zeros(n)
@@ -215,6 +217,7 @@ class TaskSimulation:
             object_starts = np.array(object_starts, dtype=np.float64)
             object_starts[:, 2] = object_starts[:, 2] * s + d.table_height_offset
         self.action_latency[i] = d.action_latency
+        self._reach_scale[i] = d.action_gain_scale
         self._action_history[:, i] = 0.0
         self._obs_position_noise[i] = d.obs_position_noise
         self._obs_angle_noise[i] = d.obs_angle_noise
@@ -257,13 +260,16 @@ class TaskSimulation:
         the blocks' heights follow the drawn table height and cube size."""
         if self._randomized:
             object_starts = self._randomize_world(i, object_starts)
-        qpos = self._template_qpos.copy()
+        qpos, ctrl = self._template_qpos.copy(), self._template_ctrl
+        if self._randomized and self.draws[i].start_gripper_width is not None:
+            ctrl = ctrl.copy()
+            self.robot.open_fingers(qpos, ctrl, self.draws[i].start_gripper_width)
         for k, adr in enumerate(self.obj_qpos_adr):
             qpos[adr : adr + 3] = object_starts[k]
             qpos[adr + 3 : adr + 7] = (1.0, 0.0, 0.0, 0.0)
         mocap = self.worlds.datas[i].mocap_pos.copy()
         mocap[self.target_mocap_ids] = goals
-        self.worlds.set_state(i, qpos, self._template_ctrl, mocap)
+        self.worlds.set_state(i, qpos, ctrl, mocap)
         self.goals[i] = goals
         self.elapsed_steps[i] = 0
 
@@ -283,6 +289,8 @@ class TaskSimulation:
         action = np.minimum(np.maximum(action, -1.0), 1.0)
         if self._delays_actions:
             action = self._delay(action)
+        if self._scales_reach:
+            action = np.concatenate([action[:, :3] * self._reach_scale, action[:, 3:]], axis=1)
         w = self.worlds
         self._ctrl[:] = self._template_ctrl
         self.robot.control(action, w.qpos, w.site_pos, w.site_mat, w.site_jac, self._ctrl)

@@ -14,6 +14,10 @@ one built without randomisation.
   steps its own copy of the MjModel;
 - action latency, drawn per episode: the action applied is the one given that
   many control steps earlier (zero actions before the episode had that many);
+- the controller's reach, drawn per episode and axis: the end-effector
+  displacement of a unit action is scaled (another arm, servo or simulator moves
+  a different distance for the same action), and the fingers' opening at the
+  episode start (a reset that leaves them closed);
 - observation noise and dropout: noise standard deviations and the dropout
   probability are drawn per episode; each control step adds Gaussian noise to
   every block's observed position and Euler angles, and with the dropout
@@ -41,6 +45,7 @@ Range = tuple[float, float]
 NOMINAL_CUBE_TABLE_FRICTION = 0.25
 NOMINAL_FINGER_CUBE_FRICTION = 1.0
 MAX_LATENCY_STEPS = 10
+MAX_START_GRIPPER_WIDTH = 0.08  # the Franka Hand's stroke (robot.MAX_GRIPPER_WIDTH; sim sits below robot)
 
 
 @dataclass(frozen=True)
@@ -63,6 +68,9 @@ class Randomization:
     obs_angle_noise: Range = (0.0, 0.0)  # rad, standard deviation of the block Euler-angle noise
     obs_dropout: Range = (0.0, 0.0)  # probability per step and block that its entries are held
     table_height_offset: Range = (0.0, 0.0)  # m, table top (and the blocks' starts) shifted up
+    action_gain_scale: Range = (1.0, 1.0)  # factor on the end-effector displacement per unit action, one draw per axis
+    # m, the fingers' opening at the episode start. None: the robot's neutral pose (open, 8 cm).
+    start_gripper_width: Range | None = None
 
     def __post_init__(self) -> None:
         def fail(name: str, what: str) -> None:
@@ -70,7 +78,7 @@ class Randomization:
 
         for f in fields(self):
             value = getattr(self, f.name)
-            if value is None and f.name.endswith("friction"):
+            if value is None and (f.name.endswith("friction") or f.name == "start_gripper_width"):
                 continue
             try:
                 lo, hi = (float(v) for v in value)
@@ -95,6 +103,8 @@ class Randomization:
                 fail(f.name, "a cube size scale must lie in [0.5, 1.5]")
             if f.name == "table_height_offset" and not (-0.05 <= lo and hi <= 0.05):
                 fail(f.name, "a table height offset must lie in [-0.05, 0.05] m")
+            if f.name == "start_gripper_width" and not (0.0 <= lo and hi <= MAX_START_GRIPPER_WIDTH):
+                fail(f.name, f"the Panda's fingers open from 0 to {MAX_START_GRIPPER_WIDTH} m")
 
     # -- which parts are active --------------------------------------------------------
     @property
@@ -115,12 +125,17 @@ class Randomization:
         return self.action_latency != (0, 0)
 
     @property
+    def control(self) -> bool:
+        """Whether the controller's reach or the fingers' start is randomised."""
+        return self.action_gain_scale != (1.0, 1.0) or self.start_gripper_width is not None
+
+    @property
     def sensing(self) -> bool:
         return any(r != (0.0, 0.0) for r in (self.obs_position_noise, self.obs_angle_noise, self.obs_dropout))
 
     @property
     def is_none(self) -> bool:
-        return not (self.physics or self.latency or self.sensing)
+        return not (self.physics or self.latency or self.control or self.sensing)
 
     def active_factors(self) -> list[str]:
         """The names of the factors this randomisation changes (for robustness grids)."""
@@ -209,6 +224,23 @@ PRESETS: dict[str, Randomization] = {
         # The table top measured against the robot base to +-5 mm (a tape and the calibration tag).
         table_height_offset=(-0.005, 0.005),
     ),
+    # What another simulator or the hardware twin at its speed cap does differently with the same action
+    # (measured side by side, docs/ENVIRONMENTS.md, "Transfer"): panda-gym's arm moves 0.7-0.8x this
+    # one's distance along x and 1.5x along z for a unit action, and keeps moving a step after a zero
+    # action; the hardware env's 0.25 m/s cap holds a step to 1 cm (this arm: 2.9 cm at full action);
+    # both start with the fingers closed. Reach per action 0.35-1.7x per axis (1-5 cm a step, the
+    # servos saturating near 3.5 cm), softer or stiffer servos and a step of latency for the lag and
+    # the overshoot, any finger opening at the start, and friction from panda-gym's 0.25 towards a
+    # real table's.
+    "transfer": Randomization(
+        cube_table_friction=(0.2, 0.5),
+        finger_cube_friction=(0.8, 1.2),
+        actuator_gain_scale=(0.7, 1.3),
+        actuator_damping_scale=(0.5, 1.5),
+        action_latency=(0, 1),
+        action_gain_scale=(0.35, 1.7),
+        start_gripper_width=(0.0, 0.08),
+    ),
 }
 
 
@@ -235,6 +267,8 @@ class WorldDraw:
     obs_angle_noise: float
     obs_dropout: float
     table_height_offset: float
+    action_gain_scale: np.ndarray  # [3], per axis
+    start_gripper_width: float | None  # None: the robot's neutral opening
 
 
 def draw(randomization: Randomization, rng: np.random.Generator, n_objects: int) -> WorldDraw:
@@ -261,4 +295,6 @@ def draw(randomization: Randomization, rng: np.random.Generator, n_objects: int)
         obs_angle_noise=float(uniform(r.obs_angle_noise, 0.0)),
         obs_dropout=float(uniform(r.obs_dropout, 0.0)),
         table_height_offset=float(uniform(r.table_height_offset, 0.0)),
+        action_gain_scale=uniform(r.action_gain_scale, 1.0, 3),
+        start_gripper_width=uniform(r.start_gripper_width, None),  # None: the robot's neutral opening
     )
