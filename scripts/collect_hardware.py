@@ -19,46 +19,36 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco loads: the twins render offscreen
 
 import json
-from collections.abc import Callable
 from contextlib import ExitStack
-from dataclasses import dataclass
 from pathlib import Path
 
 import hydra
 import numpy as np
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
-from torchrl.collectors import Collector
-from torchrl.envs.utils import ExplorationType
 
 from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.hardware.calibration_procedure import calibrate_hand_eye, viewpoints_above
-from torchrl_demoaug.hardware.camera import CameraSource
-from torchrl_demoaug.hardware.env import FrankaHardwareEnv, HardwareEnvConfig, sim_start_ee_position
+from torchrl_demoaug.hardware.env import FrankaHardwareEnv, HardwareEnvConfig
 from torchrl_demoaug.hardware.goals import FixedGoals, GoalTag
 from torchrl_demoaug.hardware.interrupt import OperatorInterrupt
-from torchrl_demoaug.hardware.operator import ConsoleOperator, Operator
 from torchrl_demoaug.hardware.policy_loading import load_policy
 from torchrl_demoaug.hardware.recording import EpisodeRecorder
-from torchrl_demoaug.hardware.robot_driver import RobotDriver
+from torchrl_demoaug.hardware.rig import (
+    Rig,
+    gripper_action_scale,
+    make_hardware_env,
+    open_franky_sim_twin,
+    open_mujoco_twin,
+    open_real_rig,
+    run_policy_episodes,
+    survey_pose,
+)
 from torchrl_demoaug.hardware.safety import SafetyLimits
 from torchrl_demoaug.hardware.tag_scene import tag_lying_on_table
-from torchrl_demoaug.perception.calibration import CameraCalibration
 from torchrl_demoaug.perception.cube_tags import TagLayout
 from torchrl_demoaug.perception.transforms import invert_transform, rotation_angle
 from torchrl_demoaug.tasks import Task, make_task
-
-
-@dataclass
-class Rig:
-    """What stands at the other end of the env: a robot, a wrist camera, its calibration, a person."""
-
-    driver: RobotDriver
-    camera: CameraSource
-    calibration: CameraCalibration | None  # None: not calibrated yet (mode=calibrate makes one)
-    operator: Operator
-    true_calibration: CameraCalibration | None = None  # a twin's ground truth, to check a calibration against
-    true_block_positions: Callable[[], np.ndarray] | None = None  # a twin's physics, to score episodes by
 
 
 def _layout(cfg: DictConfig, task: Task) -> TagLayout:
@@ -76,60 +66,41 @@ def _calibration_tag_pose(cfg: DictConfig) -> np.ndarray:
 def open_rig(cfg: DictConfig, task: Task, stack: ExitStack) -> Rig:
     """The robot and camera that ``cfg.hardware`` names, closed when ``stack`` unwinds."""
     hardware = cfg.hardware
-    start = sim_start_ee_position(task) if cfg.env.start_ee_position is None else np.array(cfg.env.start_ee_position)
-    survey = start + np.array([0.0, 0.0, cfg.env.survey_lift or 0.0])
+    survey = survey_pose(task, cfg.env.start_ee_position, cfg.env.survey_lift)
     if hardware.kind == "real":
-        from torchrl_demoaug.hardware.franky_driver import FrankyDriver
-        from torchrl_demoaug.hardware.realsense_camera import RealSenseCamera
-
-        driver = FrankyDriver(
+        return open_real_rig(
+            stack,
             hardware.robot_ip,
             relative_dynamics_factor=hardware.relative_dynamics_factor,
             realtime=hardware.realtime,
             grasp_force=hardware.grasp_force,
+            camera_width=hardware.camera.width,
+            camera_height=hardware.camera.height,
+            camera_fps=hardware.camera.fps,
+            camera_serial=hardware.camera.serial,
+            calibration_file=hardware.calibration_file,
         )
-        stack.callback(driver.close)
-        camera = RealSenseCamera(
-            hardware.camera.width, hardware.camera.height, hardware.camera.fps, hardware.camera.serial
-        )
-        stack.callback(camera.close)
-        calibration = CameraCalibration.load(hardware.calibration_file) if hardware.calibration_file else None
-        return Rig(driver, camera, calibration, ConsoleOperator())
     if hardware.kind == "franky_sim":
-        from torchrl_demoaug.hardware.franky_driver import FrankyDriver
-        from torchrl_demoaug.hardware.franky_sim_server import FrankySimServer
-        from torchrl_demoaug.hardware.twins import FrankySimTwin
-
-        server = stack.enter_context(FrankySimServer(hardware.hostname))
-        driver = FrankyDriver(server.hostname, relative_dynamics_factor=hardware.relative_dynamics_factor)
-        stack.callback(driver.close)
         calibration_tag = (cfg.calibration.tag_id, cfg.calibration.tag_size, _calibration_tag_pose(cfg))
-        twin = FrankySimTwin(
+        return open_franky_sim_twin(
+            stack,
             task,
-            driver,
             survey,
             base_in_world=tuple(cfg.env.base_in_world),
             goal_tag_id=_layout(cfg, task).goal_tag_id,
             seed=hardware.seed,
+            hostname=hardware.hostname,
+            relative_dynamics_factor=hardware.relative_dynamics_factor,
             calibration_tag=calibration_tag if cfg.mode == "calibrate" else None,
         )
-        stack.callback(twin.close)
-        return Rig(driver, twin.camera, twin.calibration, twin.operator, true_calibration=twin.calibration)
     if hardware.kind == "mujoco":
-        from torchrl_demoaug.hardware.twins import MujocoTwin
-
-        twin = MujocoTwin(task, survey, goal_tag_id=_layout(cfg, task).goal_tag_id, seed=hardware.seed)
-        stack.callback(twin.close)
-        return Rig(twin.driver, twin.camera, twin.calibration, twin.operator, true_calibration=twin.calibration,
-                   true_block_positions=twin.block_positions)
+        return open_mujoco_twin(stack, task, survey, goal_tag_id=_layout(cfg, task).goal_tag_id, seed=hardware.seed)
     raise ValueError(f"unknown hardware kind {hardware.kind!r}: real, franky_sim or mujoco")
 
 
 def make_env(
     cfg: DictConfig, task: Task, rig: Rig, interrupt: OperatorInterrupt, max_steps: int | None
 ) -> FrankaHardwareEnv:
-    if rig.calibration is None:
-        raise ValueError("no camera calibration: run mode=calibrate and set hardware.calibration_file")
     layout = _layout(cfg, task)
     if cfg.goal.fixed is not None:
         goals = FixedGoals(task, OmegaConf.to_container(cfg.goal.fixed))
@@ -137,7 +108,7 @@ def make_env(
         goals = GoalTag(task, cfg.goal.tag_id, layout.half_size, lift=cfg.goal.lift)
     config = HardwareEnvConfig(
         control_period=cfg.env.control_period,
-        gripper_action_scale=gripper_action_scale(cfg),
+        gripper_action_scale=gripper_action_scale(cfg.policy.path, cfg.env.gripper_action_scale),
         max_episode_steps=max_steps,
         base_in_world=tuple(cfg.env.base_in_world),
         start_ee_position=None if cfg.env.start_ee_position is None else tuple(cfg.env.start_ee_position),
@@ -150,24 +121,7 @@ def make_env(
         safety=SafetyLimits(**OmegaConf.to_container(cfg.safety)),
     )
     recorder = EpisodeRecorder(Path(cfg.output_dir) / "episodes", len(task.objects), cfg.recording.image_every)
-    return FrankaHardwareEnv(
-        task, rig.driver, rig.camera, rig.calibration, goals, rig.operator, layout, config, recorder, interrupt,
-        ground_truth=rig.true_block_positions,
-    )
-
-
-def gripper_action_scale(cfg: DictConfig) -> float:
-    """The run's own scale when the policy is a training run, so the arm acts as it did in training."""
-    trained = None
-    if cfg.policy.path is not None and Path(cfg.policy.path).is_dir():
-        trained = OmegaConf.load(Path(cfg.policy.path) / "train_config.yaml").env.get("gripper_action_scale", 1.0)
-    chosen = cfg.env.gripper_action_scale
-    if chosen is not None and trained is not None and chosen != trained:
-        raise ValueError(
-            f"env.gripper_action_scale={chosen} but the policy in {cfg.policy.path} was trained with {trained}: "
-            "leave it null to use the run's"
-        )
-    return float(chosen if chosen is not None else trained if trained is not None else 1.0)
+    return make_hardware_env(task, rig, goals, layout, config, recorder, interrupt)
 
 
 def make_policy(cfg: DictConfig):
@@ -178,37 +132,15 @@ def make_policy(cfg: DictConfig):
     raise ValueError("give policy.path (a training run directory or a saved policy module) or policy.factory (a Hydra _target_)")
 
 
-def evaluate(env: FrankaHardwareEnv, policy, episodes: int) -> dict:
-    collector = Collector(
-        env,
-        policy,
-        frames_per_batch=env.max_episode_steps,
-        total_frames=-1,
-        exploration_type=ExplorationType.DETERMINISTIC,
-        auto_register_policy_transforms=False,  # the policy needs nothing but the env's own keys
-    )
-    try:
-        for _ in collector:
-            # The env parks after the last episode (or on a stop), so the Collector's
-            # automatic reset after it moves nothing.
-            if env.parked:
-                break
-    finally:
-        collector.shutdown()
-    summaries = env.recorder.summaries
-    report = {
-        "episodes": [s.__dict__ for s in summaries],
-        "success_rate": float(np.mean([s.success for s in summaries])) if summaries else float("nan"),
-        "stopped_because": env.park_reason,
-    }
-    scored = [s.true_success for s in summaries if s.true_success is not None]
-    if scored:  # a twin: what its physics says, beside what the camera saw
-        report["true_success_rate"] = float(np.mean(scored))
-    for s in summaries:
-        truth = "" if s.true_success is None else f"; by the physics: {'success' if s.true_success else 'failure'}"
-        print(f"episode {s.index}: {'success' if s.success else 'failure'} after {s.steps} steps ({s.stop_reason}{truth})")
-    print(f"success rate {report['success_rate']:.2f} over {len(summaries)} episode(s); stopped: {env.park_reason}")
-    if scored:
+def evaluate(env: FrankaHardwareEnv, policy) -> dict:
+    report = run_policy_episodes(env, policy)
+    for s in report["episodes"]:
+        truth = "" if s["true_success"] is None else f"; by the physics: {'success' if s['true_success'] else 'failure'}"
+        print(f"episode {s['index']}: {'success' if s['success'] else 'failure'} after {s['steps']} steps "
+              f"({s['stop_reason']}{truth})")
+    print(f"success rate {report['success_rate']:.2f} over {len(report['episodes'])} episode(s); "
+          f"stopped: {report['stopped_because']}")
+    if "true_success_rate" in report:  # a twin: what its physics says, beside what the camera saw
         print(f"success rate by the twin's physics {report['true_success_rate']:.2f}")
     return report
 
@@ -263,7 +195,7 @@ def main(cfg: DictConfig) -> None:
                 env = make_env(cfg, task, rig, interrupt, max_steps)
                 stack.callback(env.close)
                 report = (
-                    evaluate(env, make_policy(cfg), cfg.episodes) if cfg.mode == "evaluate" else teleoperate(cfg, env)
+                    evaluate(env, make_policy(cfg)) if cfg.mode == "evaluate" else teleoperate(cfg, env)
                 )
             else:
                 raise ValueError(f"unknown mode {cfg.mode!r}: evaluate, teleop or calibrate")

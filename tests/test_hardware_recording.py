@@ -110,19 +110,16 @@ def test_the_collector_script_runs_episodes_on_the_mujoco_twin(tmp_path):
         assert (folder / "steps").is_dir() and (folder / "images").is_dir()
 
 
-def test_the_hardware_gripper_scale_follows_the_trained_run(tmp_path, load_script):
+def test_the_hardware_gripper_scale_follows_the_trained_run(tmp_path):
     from omegaconf import OmegaConf
 
-    script = load_script("collect_hardware")
+    from torchrl_demoaug.hardware.rig import gripper_action_scale
+
     run = tmp_path / "run"
     run.mkdir()
     OmegaConf.save(OmegaConf.create({"env": {"task": "push", "gripper_action_scale": 0.3}}), run / "train_config.yaml")
-
-    def cfg(path, scale):
-        return OmegaConf.create({"policy": {"path": path}, "env": {"gripper_action_scale": scale}})
-
-    assert script.gripper_action_scale(cfg(str(run), None)) == 0.3
-    assert script.gripper_action_scale(cfg("policy.pt2", None)) == 1.0  # a bare module: panda-gym's unless told
-    assert script.gripper_action_scale(cfg("policy.pt2", 0.3)) == 0.3
+    assert gripper_action_scale(str(run), None) == 0.3
+    assert gripper_action_scale("policy.pt2", None) == 1.0  # a bare module: panda-gym's unless told
+    assert gripper_action_scale("policy.pt2", 0.3) == 0.3
     with pytest.raises(ValueError, match="was trained with 0.3"):
-        script.gripper_action_scale(cfg(str(run), 1.0))
+        gripper_action_scale(str(run), 1.0)
