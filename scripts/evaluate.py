@@ -23,9 +23,13 @@ moved, dropped, the other block hit before the run's demonstration turns to it, 
 
 Transfer: ``--sim panda-gym`` also runs the policy in panda-gym's PyBullet task of the
 same name, zero-shot, the observation and action mapped as envs/panda_gym_transfer.py
-says; ``--save`` writes both scores to ``transfer.json`` (results.py files it):
+says; ``--sim twin`` on the MuJoCo twin of the hardware env at the hardware's settings
+(hardware/twin_transfer.py: wrist-camera images through the AprilTag tracker, the 0.25 m/s
+speed cap), scored by the twin's physics, with the perception's verdict beside it; ``--sim
+panda-gym twin`` both. ``--save`` writes the scores to ``transfer.json`` (results.py files it),
+merged into one of the same checkpoint, seed and episode count that the other ``--sim`` wrote:
 
-    python scripts/evaluate.py runs/pick_and_place/<run> --episodes 100 --sim panda-gym --save
+    python scripts/evaluate.py runs/pick_and_place/<run> --episodes 100 --sim panda-gym twin --save
 
 Exploration: ``--explore SIGMA SHARE`` scores the policy with Gaussian noise of
 SIGMA on its actions and SHARE of them uniformly random (the paper's 0.2 0.3):
@@ -44,7 +48,7 @@ from omegaconf import OmegaConf
 
 from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.learner.checkpoint import load_run_policy
-from torchrl_demoaug.learner.evaluation import EVALUATION_FILE, TRANSFER_FILE, evaluate_blocks, record_video
+from torchrl_demoaug.learner.evaluation import EVALUATION_FILE, evaluate_blocks, record_video, save_transfer
 from torchrl_demoaug.learner.factories import make_panda_env
 
 
@@ -59,9 +63,15 @@ def main() -> None:
                         help="write the result to <run_dir>/evaluation.json (results.py files it with the record)")
     parser.add_argument("--why", action="store_true",
                         help="also say why each failed episode failed (block never moved, dropped, the other block hit, ...)")
-    parser.add_argument("--sim", choices=["own", "panda-gym"], default="own",
-                        help="panda-gym: also in panda-gym's PyBullet task of the same name, zero-shot (the transfer extra); "
-                        "with --save, both scores go to <run_dir>/transfer.json")
+    parser.add_argument("--sim", nargs="+", choices=["own", "panda-gym", "twin"], default=["own"],
+                        help="panda-gym: also in panda-gym's PyBullet task of the same name, zero-shot (the transfer "
+                        "extra); twin: also on the MuJoCo twin of the hardware env at the hardware's settings (perception "
+                        "in the loop, the 0.25 m/s speed cap; about 6 s an episode on one core); with --save, the scores "
+                        "go to <run_dir>/transfer.json")
+    parser.add_argument("--twin-max-frames-unseen", type=int, default=None, metavar="K",
+                        help="with --sim twin: end an episode when a block is unseen for more than K frames, as the "
+                        "hardware does (its default 10); default: never, since the wrist camera cannot see a block "
+                        "under or between the fingers and the stop would score the camera's mount, not the policy")
     parser.add_argument("--perturb", nargs="+", default=None, metavar="SPEC",
                         help="robustness grid columns: presets (light, paper_hardware) or JSON mappings of ranges, "
                         "optionally named NAME=SPEC")
@@ -77,8 +87,14 @@ def main() -> None:
         parser.error(f"--episodes {args.episodes}: evaluate at least one episode")
     if not args.run_dir.is_dir():
         parser.error(f"{args.run_dir}: no such run directory")
-    if args.sim != "own" and (args.perturb or args.handover or args.explore):
-        parser.error("--sim panda-gym scores the deterministic policy alone: not with --perturb, --handover or --explore")
+    elsewhere = [sim for sim in args.sim if sim != "own"]
+    if elsewhere and (args.perturb or args.handover or args.explore):
+        parser.error(f"--sim {' '.join(elsewhere)} scores the deterministic policy alone: "
+                     "not with --perturb, --handover or --explore")
+    if args.twin_max_frames_unseen is not None and "twin" not in args.sim:
+        parser.error("--twin-max-frames-unseen is a setting of the twin: give --sim twin")
+    if args.twin_max_frames_unseen is not None and args.twin_max_frames_unseen < 0:
+        parser.error(f"--twin-max-frames-unseen {args.twin_max_frames_unseen}: a count of frames, >= 0")
     if args.explore and args.perturb:
         parser.error("--explore scores the training behaviour; the robustness grid (--perturb) is of the deterministic policy")
     exploration = explore(args)
@@ -100,7 +116,7 @@ def main() -> None:
         print(f"each block within {env.task.distance_threshold * 100:g} cm of its goal at the end: {names}")
     if args.why:
         why(args, policy, cfg)
-    if args.sim == "panda-gym":
+    if elsewhere:
         transfer(args, policy, cfg, epoch, success, env.task)
     elif args.save:
         result = {"episodes": args.episodes, "success": success, "seed": args.seed, "epoch": epoch,
@@ -128,15 +144,33 @@ def why(args, policy, cfg) -> None:
 
 
 def transfer(args, policy, cfg, epoch: int, own: float, task) -> None:
-    from torchrl_demoaug.envs.panda_gym_transfer import PANDA_GYM_IDS, panda_gym_success
+    """The policy zero-shot in each of ``--sim``'s other sims, beside its score here; saved with ``--save``."""
+    scale = cfg.env.gripper_action_scale  # the other sims' gripper acts as the run's did in training
+    rows = [("this project's (MuJoCo)", f"{own:.3f}", "")]
+    result = {"episodes": args.episodes, "seed": args.seed, "epoch": epoch, "own": own}
+    if "panda-gym" in args.sim:
+        from torchrl_demoaug.envs.panda_gym_transfer import PANDA_GYM_IDS, panda_gym_success
 
-    other = panda_gym_success(policy, task, args.episodes, args.seed, cfg.env.gripper_action_scale)
-    print(f"\n| sim | episodes | success |\n|---|---|---|\n| this project's (MuJoCo) | {args.episodes} | {own:.3f} |\n"
-          f"| panda-gym {PANDA_GYM_IDS[task.name]} (PyBullet) | {args.episodes} | {other:.3f} |")
+        result["panda_gym"] = panda_gym_success(policy, task, args.episodes, args.seed, scale)
+        rows.append((f"panda-gym {PANDA_GYM_IDS[task.name]} (PyBullet)", f"{result['panda_gym']:.3f}", ""))
+    if "twin" in args.sim:
+        from torchrl_demoaug.hardware.twin_transfer import twin_success
+
+        twin = twin_success(policy, task, args.episodes, args.seed, scale, args.twin_max_frames_unseen)
+        result["twin"] = twin.physics
+        rows.append(("the hardware's MuJoCo twin (wrist camera + tags, 0.25 m/s cap)",
+                     f"{twin.physics:.3f} by its physics", f"{twin.perceived:.3f}"))
+        limit = args.twin_max_frames_unseen
+        unseen = "never" if limit is None else f"after more than {limit} frames"
+        print(f"twin episodes (a block unseen ends one: {unseen}) ended by: "
+              + ", ".join(f"{reason} ({count})" for reason, count in twin.stop_reasons.items()))
+    print("\n| sim | episodes | success | by the perception |\n|---|---|---|---|")
+    for sim, success, perceived in rows:
+        print(f"| {sim} | {args.episodes} | {success} | {perceived} |")
     if args.save:
-        result = {"episodes": args.episodes, "seed": args.seed, "epoch": epoch, "own": own, "panda_gym": other}
-        path = args.run_dir / TRANSFER_FILE
-        path.write_text(json.dumps(result, indent=2) + "\n")
+        path, replaced = save_transfer(args.run_dir, result)
+        if replaced:
+            print(replaced)
         print("saved:", path)
 
 

@@ -144,16 +144,20 @@ def final_policies(runs) -> list[str]:
 
 
 def transfer_table(runs) -> list[str]:
-    """Per seed whose record holds ``transfer.json`` (``evaluate.py --sim panda-gym --save``): its final
-    policy's success in this project's sim and zero-shot in panda-gym's task, over the same count of episodes."""
-    lines = ["| experiment | seed | episodes | this project's sim (MuJoCo) | panda-gym (PyBullet) |", "|---|---|---|---|---|"]
+    """Per seed whose record holds ``transfer.json`` (``evaluate.py --sim panda-gym twin --save``): its final
+    policy's success in this project's sim and zero-shot in panda-gym's task and on the hardware's MuJoCo twin
+    (by its physics), over the same count of episodes; "-" for a sim it was not scored in."""
+    lines = ["| experiment | seed | episodes | this project's sim (MuJoCo) | panda-gym (PyBullet) | hardware twin |",
+             "|---|---|---|---|---|---|"]
     for name, seeds in sorted(runs.items()):
         for columns in seeds:
             path = columns["record"] / TRANSFER_FILE
             if path.is_file():
                 transfer = json.loads(path.read_text())
                 seed = OmegaConf.load(columns["record"] / "train_config.yaml").seed
-                lines.append(f"| {name} | {seed} | {transfer['episodes']} | {transfer['own']:.3f} | {transfer['panda_gym']:.3f} |")
+                scores = " | ".join(f"{transfer[key]:.3f}" if key in transfer else "-"
+                                    for key in ("own", "panda_gym", "twin"))
+                lines.append(f"| {name} | {seed} | {transfer['episodes']} | {scores} |")
     return lines if len(lines) > 2 else []
 
 

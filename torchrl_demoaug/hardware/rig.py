@@ -116,7 +116,9 @@ def open_franky_sim_twin(
     return Rig(driver, twin.camera, twin.calibration, twin.operator, true_calibration=twin.calibration)
 
 
-def open_mujoco_twin(stack: ExitStack, task: Task, survey_ee: np.ndarray, *, goal_tag_id: int | None, seed: int | None) -> Rig:
+def open_mujoco_twin(
+    stack: ExitStack, task: Task, survey_ee: np.ndarray, *, goal_tag_id: int | None, seed: int | None
+) -> Rig:
     """The project's sim as the robot and the world, scored by its physics (``true_block_positions``)."""
     from torchrl_demoaug.hardware.twins import MujocoTwin
 

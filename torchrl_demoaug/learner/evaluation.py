@@ -4,6 +4,7 @@ training: what its own episodes can hold of successes, not the paper's metric.""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,30 @@ from torchrl_demoaug.demos.failures import FailureReport, failure_reasons
 from torchrl_demoaug.envs.layout import block_tilt
 
 EVALUATION_FILE = "evaluation.json"  # a run's final policy scored by scripts/evaluate.py --save, filed with its record
-TRANSFER_FILE = "transfer.json"  # ... and in a second simulator (evaluate.py --sim panda-gym --save), filed likewise
+TRANSFER_FILE = "transfer.json"  # ... and zero-shot elsewhere (evaluate.py --sim panda-gym twin --save), likewise
+TRANSFER_KEYS = ("episodes", "seed", "epoch", "own", "panda_gym", "twin")  # as transfer.json lists them
+TRANSFER_MATCH = ("epoch", "seed", "episodes")  # one transfer.json: scores of one checkpoint, seed and episode count
+
+
+def save_transfer(run_dir: Path, result: dict) -> tuple[Path, str | None]:
+    """Write ``result`` (``{"episodes", "seed", "epoch", "own", and "panda_gym" and/or "twin"}``) to the run's
+    ``transfer.json``, merged into the scores already there when they are of the same checkpoint, seed and
+    episode count (another ``--sim``'s); a file of another checkpoint, seed or count is replaced, since one file
+    describes one such triple. Returns the path and, when a file was replaced, what differed."""
+    path = Path(run_dir) / TRANSFER_FILE
+    replaced = None
+    if path.is_file():
+        existing = json.loads(path.read_text())
+        differs = [f"{key} {existing.get(key)} (now {result[key]})"
+                   for key in TRANSFER_MATCH if existing.get(key) != result[key]]
+        if differs:
+            replaced = f"replaced {path}: its scores were of {', '.join(differs)}"
+        else:
+            result = {**existing, **result}
+    # The same key order whichever --sim came first: a record's diff shows what changed.
+    ordered = {key: result[key] for key in TRANSFER_KEYS if key in result} | result
+    path.write_text(json.dumps(ordered, indent=2) + "\n")
+    return path, replaced
 
 
 @torch.no_grad()
