@@ -40,12 +40,12 @@ from torchrl_demoaug.learner.evaluation import evaluate, record_video
 from torchrl_demoaug.learner.factories import (
     make_buffer,
     make_collector,
+    make_demo_simulation,
     make_eval_env,
     make_generated_successes,
     make_loss,
     make_normalizer_goals,
     make_preplay_curriculum,
-    make_simulation,
     make_train_env,
     validate,
 )
@@ -203,7 +203,7 @@ def main(cfg: DictConfig) -> float:
         log.info("resuming %s at epoch %d", run_dir, start_epoch)
     else:
         setup_start = time.perf_counter()
-        demos = initial_demo_episodes(cfg.demo, cfg.env, functools.partial(make_simulation, cfg), cfg.seed)
+        demos = initial_demo_episodes(cfg.demo, cfg.env, functools.partial(make_demo_simulation, cfg), cfg.seed)
         if demos is not None:
             buffer.storage.add_demos(demos)
         if cfg.algo.get("bc_pretrain_updates", 0):

@@ -7,6 +7,8 @@
 defaults:
   - pick_and_place_quick
   - _self_
+demo:
+  randomized: true  # the demos made under the same draws: they open closed fingers, keep up with a slow arm
 env:
   randomization: transfer
 stop:

@@ -7,6 +7,7 @@ defaults:
   - _self_
 demo:
   name: push_drag
+  randomized: true  # the demos made under the same draws: they open closed fingers, keep up with a slow arm
 env:
   randomization: transfer
 stop:

@@ -408,6 +408,7 @@ class DemoAugmenter:
             "demo_source": self.demo.source,
             "noise": self.noise.as_dict(),
             "tracking": self.follower.tracking.as_dict(),
+            "randomization": self.sim.randomization.active_factors(),
             "max_scale": MAX_SCALE,
             "attempts": self.attempts,
             "successes": self.successes,

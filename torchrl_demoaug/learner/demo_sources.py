@@ -99,6 +99,9 @@ def initial_demo_episodes(cfg, env_cfg, make_sim: MakeSimulation, seed: int) -> 
     if cfg.source in ("none", "generated_successes"):
         return None
     if cfg.get("buffer"):
+        if cfg.get("randomized", False):
+            raise ValueError(f"demo.randomized=true augments under the run's randomisation; demo.buffer={cfg.buffer} "
+                             f"was made by scripts/augment_demo.py without it: drop one of the two")
         episodes, meta = load_demo_buffer(cfg.buffer)
         if meta.get("task") != task:
             raise ValueError(f"demo buffer {cfg.buffer} holds {meta.get('task')!r} episodes, not {task!r}")

@@ -132,6 +132,14 @@ def make_simulation(cfg: DictConfig, num_worlds: int, seed: int, randomization=N
     )
 
 
+def make_demo_simulation(cfg: DictConfig, num_worlds: int, seed: int) -> TaskSimulation:
+    """The simulation the demo episodes are made in: nominal, or with ``demo.randomized`` under the
+    training env's randomisation (each augmented episode then shows its own world's reach, lag and
+    finger start, e.g. opening closed fingers before the grasp)."""
+    randomized = cfg.demo.get("randomized", False)
+    return make_simulation(cfg, num_worlds, seed, randomization_of(cfg) if randomized else None)
+
+
 def make_panda_env(cfg: DictConfig, num_worlds: int, seed: int, randomization=None) -> PandaEnv:
     """The env as conf/env sets it up, randomised as ``cfg.env.randomization`` says (or ``randomization``)."""
     return PandaEnv(

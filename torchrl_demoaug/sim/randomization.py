@@ -224,21 +224,21 @@ PRESETS: dict[str, Randomization] = {
         # The table top measured against the robot base to +-5 mm (a tape and the calibration tag).
         table_height_offset=(-0.005, 0.005),
     ),
-    # What another simulator or the hardware twin at its speed cap does differently with the same action
-    # (measured side by side, docs/ENVIRONMENTS.md, "Transfer"): panda-gym's arm moves 0.7-0.8x this
-    # one's distance along x and 1.5x along z for a unit action, and keeps moving a step after a zero
-    # action; the hardware env's 0.25 m/s cap holds a step to 1 cm (this arm: 2.9 cm at full action);
-    # both start with the fingers closed. Reach per action 0.35-1.7x per axis (1-5 cm a step, the
-    # servos saturating near 3.5 cm), softer or stiffer servos and a step of latency for the lag and
-    # the overshoot, any finger opening at the start, and friction from panda-gym's 0.25 towards a
-    # real table's.
+    # What another simulator does differently with the same action (measured side by side:
+    # benchmarks/compare_arm_response.py, docs/ENVIRONMENTS.md): panda-gym's arm moves 0.8x this one's
+    # distance along x and 1.5x along z for a unit action and keeps moving a step after a zero
+    # action, and its fingers start closed. Reach per action 0.7-1.5x per axis (the servos saturate
+    # near 3.5 cm a step, 1.2x), softer or stiffer servos and a step of latency for the lag and the
+    # overshoot, any finger opening at the start, friction from panda-gym's 0.25 towards a real
+    # table's. Not the hardware env's speed cap (1 cm a step, 0.35x): a 50-step episode at that reach
+    # leaves no time for a far goal.
     "transfer": Randomization(
         cube_table_friction=(0.2, 0.5),
         finger_cube_friction=(0.8, 1.2),
-        actuator_gain_scale=(0.7, 1.3),
-        actuator_damping_scale=(0.5, 1.5),
+        actuator_gain_scale=(0.8, 1.2),
+        actuator_damping_scale=(0.6, 1.4),
         action_latency=(0, 1),
-        action_gain_scale=(0.35, 1.7),
+        action_gain_scale=(0.7, 1.5),
         start_gripper_width=(0.0, 0.08),
     ),
 }
