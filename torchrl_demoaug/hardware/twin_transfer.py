@@ -21,6 +21,7 @@ the fingers, so with the hardware's stop every push and grasp ends early (docs/R
 from __future__ import annotations
 
 import tempfile
+from collections import Counter
 from contextlib import ExitStack
 from dataclasses import dataclass
 
@@ -69,12 +70,9 @@ def twin_success(
     done = report["episodes"]
     if len(done) < episodes:  # a score over fewer episodes than asked would be filed as if it were complete
         raise RuntimeError(f"the twin parked after {len(done)} of {episodes} episodes: {report['stopped_because']}")
-    reasons: dict[str, int] = {}
-    for summary in done:
-        reasons[summary["stop_reason"]] = reasons.get(summary["stop_reason"], 0) + 1
     return TwinScore(
         physics=sum(s["true_success"] for s in done) / episodes,
         perceived=sum(s["success"] for s in done) / episodes,
         episodes=episodes,
-        stop_reasons=reasons,
+        stop_reasons=dict(Counter(s["stop_reason"] for s in done)),
     )
