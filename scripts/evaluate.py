@@ -66,7 +66,7 @@ def main() -> None:
     parser.add_argument("--sim", nargs="+", choices=["own", "panda-gym", "twin"], default=["own"],
                         help="panda-gym: also in panda-gym's PyBullet task of the same name, zero-shot (the transfer "
                         "extra); twin: also on the MuJoCo twin of the hardware env at the hardware's settings (perception "
-                        "in the loop, the 0.25 m/s speed cap; about 6 s an episode on one core); with --save, the scores "
+                        "in the loop, the 0.25 m/s speed cap; about 5 s an episode on one core); with --save, the scores "
                         "go to <run_dir>/transfer.json")
     parser.add_argument("--twin-max-frames-unseen", type=int, default=None, metavar="K",
                         help="with --sim twin: end an episode when a block is unseen for more than K frames, as the "
