@@ -7,6 +7,11 @@ Per task, over one full episode with random actions:
   with the controls the env produced (physics alone: no controller, no
   observations, no tensordicts), on the same threads;
 - panda-gym's PyBullet env (one core) where the optional ``bench`` extra is installed.
+With ``--backends mujoco warp --worlds 64 256 ...``, instead the TorchRL env and its bare physics
+per physics backend (C MuJoCo, MuJoCo Warp; the ``warp`` extra) side by side at each N: env steps/s
+and physics steps/s (substeps x worlds per second). Warp's bare physics is ``WarpWorlds.step`` with
+the recorded controls (its captured graph and the read-out of the state). ``--device cuda`` puts
+Warp's worlds on the GPU (C MuJoCo stays on the CPU).
 With ``--gym-only``, only the first of these; with ``--fastest-steps``, instead the
 env costs from each step's fastest repeat (``fastest_step_cost``), which a shared
 machine's load hardly moves.
@@ -38,9 +43,11 @@ from torchrl_demoaug.envs.panda_gym_transfer import PANDA_GYM_IDS
 class EpisodeBench:
     """One env, one fixed episode of random actions, timed as the env and as bare physics."""
 
-    def __init__(self, task: str, num_worlds: int, threads: int):
-        self.env = PandaEnv(task, num_worlds=num_worlds, seed=0, num_threads=threads)
+    def __init__(self, task: str, num_worlds: int, threads: int, backend: str = "mujoco", device: str = "cpu"):
+        self.env = PandaEnv(task, num_worlds=num_worlds, seed=0, num_threads=threads, backend=backend,
+                            physics_device=device)
         self.sim = self.env.sim
+        self.backend = backend
         self.steps = self.env.task.max_episode_steps
         generator = torch.Generator().manual_seed(0)
         self.actions = [torch.rand(self.env.action_spec.shape, generator=generator) * 2 - 1 for _ in range(self.steps)]
@@ -62,7 +69,9 @@ class EpisodeBench:
             if times is not None:
                 times[k] = time.perf_counter() - start
             if record:
-                controls.append(np.stack([d.ctrl.copy() for d in datas]))
+                # Warp's worlds keep what they were last sent; C MuJoCo's live in its MjData.
+                ctrl = self.sim.worlds.ctrl.copy() if self.backend == "warp" else np.stack([d.ctrl.copy() for d in datas])
+                controls.append(ctrl)
         return controls
 
     def env_rate(self) -> float:
@@ -82,6 +91,13 @@ class EpisodeBench:
     def _replay(self, times: np.ndarray | None = None) -> None:
         """The recorded controls as bare physics from the same start; each step's seconds into ``times``."""
         self._restart()
+        if self.backend == "warp":
+            for k, ctrl in enumerate(self.controls):
+                start = time.perf_counter()
+                self.sim.worlds.step(ctrl)
+                if times is not None:
+                    times[k] = time.perf_counter() - start
+            return
         model, datas, substeps = self.sim.model, self.sim.worlds.datas, self.sim.worlds.n_substeps
 
         def replay(chunk, ctrl):
@@ -197,6 +213,29 @@ def fastest_costs(tasks: list[str], repeats: int, batch: int) -> None:
         batched.close()
 
 
+def backends_table(tasks: list[str], worlds: list[int], backends: list[str], repeats: int, device: str) -> None:
+    """Env and bare-physics rates per backend at each N, the backends interleaved in every repeat."""
+    cores = os.cpu_count() or 1
+    print(f"machine: {cores} cores; warp device: {device}; medians of {repeats} interleaved repeats\n")
+    print("| task | N | backend | env steps/s | physics steps/s (substeps x worlds) | env/physics cost |")
+    print("|---|---|---|---|---|---|")
+    for task in tasks:
+        for n in worlds:
+            benches = {b: EpisodeBench(task, n, cores, b, device if b == "warp" else "cpu") for b in backends}
+            runs = {b: ([], []) for b in backends}
+            for _ in range(repeats):
+                for backend, bench in benches.items():
+                    runs[backend][0].append(bench.env_rate())
+                    runs[backend][1].append(bench.physics_rate())
+            for backend, (env, physics) in runs.items():
+                substeps = benches[backend].sim.worlds.n_substeps
+                cost = statistics.median(p / e for p, e in zip(physics, env))
+                print(f"| {task} | {n:,} | {backend} | {statistics.median(env):,.0f} "
+                      f"| {statistics.median(physics) * substeps:,.0f} | {cost:.2f} |", flush=True)
+            for bench in benches.values():
+                bench.close()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--tasks", nargs="+", default=["push", "pick_and_place", "stack"])
@@ -213,8 +252,16 @@ def main() -> None:
         help="only the env costs from each step's fastest repeat, at N=1 (Gymnasium) and N=--batch on one thread; "
         "steady on a shared machine (e.g. to compare two checkouts: PYTHONPATH=<checkout>)",
     )
+    parser.add_argument("--backends", nargs="+", choices=["mujoco", "warp"],
+                        help="compare physics backends (env and physics steps/s at each --worlds)")
+    parser.add_argument("--worlds", nargs="+", type=int, default=[64, 256, 1024],
+                        help="with --backends: the numbers of worlds")
+    parser.add_argument("--device", default="cpu", help="with --backends: the Warp device (cpu, cuda)")
     args = parser.parse_args()
     torch.set_num_threads(1)
+    if args.backends:
+        backends_table(args.tasks, args.worlds, args.backends, args.repeats, args.device)
+        return
     cores = os.cpu_count() or 1
     if args.gym_only:
         gym_only(args.tasks, args.repeats)

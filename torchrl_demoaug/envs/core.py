@@ -20,7 +20,7 @@ from torchrl_demoaug.envs.layout import (
     pack_observation,
 )
 from torchrl_demoaug.robot import ACTION_DIM, EE_SITE, Panda
-from torchrl_demoaug.sim import BatchedWorlds, build_model
+from torchrl_demoaug.sim import build_model, make_worlds
 from torchrl_demoaug.sim.addressing import as_index
 from torchrl_demoaug.sim.mjcf import ROBOT_PREFIX
 from torchrl_demoaug.sim.randomization import Randomization, WorldDraw, draw
@@ -71,7 +71,9 @@ class TaskSimulation:
     length and never end on success. ``gripper_action_scale`` scales what a
     unit gripper action does (``robot.Panda``). ``randomization`` (a preset's name, a mapping
     of ranges or a ``Randomization``; sim/randomization.py) randomises physics, action latency
-    and sensing per world and episode; ``"none"`` (the default) changes nothing.
+    and sensing per world and episode; ``"none"`` (the default) changes nothing. ``backend`` steps the
+    worlds with C MuJoCo (``"mujoco"``) or MuJoCo Warp (``"warp"``, on the Warp device ``physics_device``;
+    sim/warp_worlds.py).
     """
 
     def __init__(
@@ -82,8 +84,11 @@ class TaskSimulation:
         num_threads: int | None = None,
         gripper_action_scale: float = 1.0,
         randomization: Randomization | str | None = "none",
+        backend: str = "mujoco",
+        physics_device: str = "cpu",
     ):
         self.task = task
+        self.backend = backend
         self.randomization = Randomization.from_config(randomization)
         # Decided once: step and observe are the hot path, and the flags are derived from every range.
         self._randomized = not self.randomization.is_none
@@ -95,7 +100,8 @@ class TaskSimulation:
         self.model = model
         block_bodies = [model.joint(f"{o.name}/joint").bodyid[0] for o in task.objects]
         substeps = control_substeps(model.opt.timestep)
-        self.worlds = BatchedWorlds(model, num_worlds, EE_SITE, substeps, num_threads, tracked_bodies=block_bodies)
+        self.worlds = make_worlds(backend, model, num_worlds, EE_SITE, substeps, num_threads,
+                                  tracked_bodies=block_bodies, device=physics_device)
         self.robot = Panda(model, gripper_action_scale)
         self.obj_qpos_adr = np.array([model.joint(f"{o.name}/joint").qposadr[0] for o in task.objects], dtype=int)
         self.obj_dof_adr = np.array([model.joint(f"{o.name}/joint").dofadr[0] for o in task.objects], dtype=int)

@@ -15,6 +15,8 @@ tensordicts have batch size ``[N]``. Keys:
 
 ``randomization`` (a preset's name: none, light, paper_hardware; or a mapping of ranges)
 randomises physics, action latency and sensing per world and episode (sim/randomization.py).
+``backend`` ("mujoco" or "warp") chooses the physics engine (sim/warp_worlds.py); MuJoCo Warp runs on
+``physics_device`` (by default the env's ``device``).
 """
 
 from __future__ import annotations
@@ -42,8 +44,12 @@ class PandaEnv(EnvBase):
         num_threads: int | None = None,
         gripper_action_scale: float = 1.0,
         randomization="none",
+        backend: str = "mujoco",
+        physics_device: str | torch.device | None = None,
     ):
         task = make_task(task) if isinstance(task, str) else task
+        # MuJoCo Warp steps on the env's device unless told otherwise; C MuJoCo always on the CPU.
+        physics_device = torch.device(device if physics_device is None else physics_device)
         self.sim = TaskSimulation(
             task,
             num_worlds=num_worlds,
@@ -51,6 +57,8 @@ class PandaEnv(EnvBase):
             num_threads=num_threads,
             gripper_action_scale=gripper_action_scale,
             randomization=randomization,
+            backend=backend,
+            physics_device=str(physics_device),
         )
         super().__init__(batch_size=torch.Size([num_worlds]), device=device)
         self.task = task

@@ -19,6 +19,7 @@ from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration, tr
 from torchrl_demoaug.learner.loss import DDPGHERLoss, cloning_weight
 from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv, ReverseCurriculum
 from torchrl_demoaug.learner.replay import make_replay_buffer
+from torchrl_demoaug.sim import check_backend
 from torchrl_demoaug.sim.randomization import Randomization
 from torchrl_demoaug.tasks import TASKS, Task, make_task
 
@@ -102,7 +103,12 @@ def validate(cfg: DictConfig) -> None:
         raise ValueError(f"buffer.normalizer_goals={cfg.buffer.normalizer_goals!r}: use {' or '.join(NORMALIZER_GOALS)}")
     if cfg.collector.backend not in ("direct", "process", "ray"):
         raise ValueError(f"collector.backend={cfg.collector.backend!r}: use direct, process or ray")
-    randomization_of(cfg)  # an unknown preset or a bad range fails here, naming it
+    randomization = randomization_of(cfg)  # an unknown preset or a bad range fails here, naming it
+    backend = backend_of(cfg)
+    check_backend(backend)
+    if backend == "warp" and randomization.physics:
+        raise ValueError(f"env.randomization={cfg.env.randomization} randomises physics, which env.backend=warp does "
+                         "not support yet; use env.backend=mujoco or a randomisation of latency and sensing only")
     if cfg.scale.num_worlds < 1 or cfg.scale.cycles_per_epoch < 1:
         raise ValueError("scale.num_worlds and scale.cycles_per_epoch must be >= 1")
 
@@ -120,6 +126,12 @@ def randomization_of(cfg: DictConfig) -> Randomization:
     return Randomization.from_config(value)
 
 
+def backend_of(cfg: DictConfig) -> str:
+    """``cfg.env.backend``: the physics engine, mujoco (C MuJoCo) or warp (MuJoCo Warp); configs from
+    before the option count as mujoco. MuJoCo Warp steps on the run's ``device``; C MuJoCo on the CPU."""
+    return cfg.env.get("backend", "mujoco")
+
+
 def make_simulation(cfg: DictConfig, num_worlds: int, seed: int, randomization=None) -> TaskSimulation:
     """The task's simulation as conf/env sets it up: demo generation uses the training env's own
     actions, and its nominal physics unless ``randomization`` is given."""
@@ -129,6 +141,8 @@ def make_simulation(cfg: DictConfig, num_worlds: int, seed: int, randomization=N
         seed,
         gripper_action_scale=cfg.env.gripper_action_scale,
         randomization=randomization if randomization is not None else "none",
+        backend=backend_of(cfg),
+        physics_device=str(cfg.device),
     )
 
 
@@ -148,6 +162,8 @@ def make_panda_env(cfg: DictConfig, num_worlds: int, seed: int, randomization=No
         seed=seed,
         gripper_action_scale=cfg.env.gripper_action_scale,
         randomization=randomization if randomization is not None else randomization_of(cfg),
+        backend=backend_of(cfg),
+        physics_device=str(cfg.device),
     )
 
 
