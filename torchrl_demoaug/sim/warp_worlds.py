@@ -4,7 +4,7 @@ One control step is one replay of a captured graph: ``n_substeps`` calls of ``mu
 over all worlds, then the kinematics, centre-of-mass frames and the tracked site's Jacobian
 (``mujoco_warp.jac``, the same quantities and frame as ``mujoco.mj_jacSite``). Graph replay matters
 on the CPU too: Warp records the launches once (its API capture) and replays them in C++, which
-costs about 0.1 ms per substep instead of about 30 ms of Python launch overhead.
+took 0.12 ms per substep at one world here, against 27 to 51 ms launched one by one from Python.
 
 Precision: MuJoCo Warp computes in float32, C MuJoCo in float64. The batched arrays here are
 float64 numpy arrays like ``BatchedWorlds``'s, converted from the float32 state after every step;
@@ -45,8 +45,8 @@ _MAXVAL = 1e10
 _UNSTABLE_OVERFLOWS = int(
     mjw.OverflowType.ALL & ~mjw.OverflowType.ITERATIONS & ~mjw.OverflowType.LS_ITERATIONS
 )
-# Room per world: a stack episode (two cubes on each other and in the fingers) needs up to about
-# 30 contacts and 120 constraint rows in C MuJoCo; twice that, so no world overflows.
+# Room per world: C MuJoCo's stack worlds reach 20 contacts and 81 constraint rows (64 worlds, oracle
+# and random actions, read after every control step); about three times that, so no world overflows.
 CONTACTS_PER_WORLD = 64
 CONSTRAINTS_PER_WORLD = 256
 
