@@ -4,13 +4,14 @@
 #
 #   OUT=/some/dir bash benchmarks/gpu_warp_check.sh            # on a machine with a CUDA GPU
 #
-# 1. benchmarks/bench_env.py --backends mujoco warp at N = 64 ... 16,384 worlds (pick_and_place; C MuJoCo
-#    on every core, Warp on the GPU), env steps/s and physics steps/s, medians of REPEATS repeats;
+# 1. benchmarks/bench_env.py --backends mujoco warp at N = 64 ... 4,096 worlds, and Warp alone at 16,384
+#    (C MuJoCo there would take minutes an episode), pick_and_place, C MuJoCo on every core and Warp on
+#    the GPU: env steps/s and physics steps/s, medians of REPEATS repeats (default 1, to fit the time);
 # 2. one paper-scale pick-and-place training epoch (scale=paper: 20 cycles of 40 updates of 1024, the
 #    human demo) at 4,096 worlds with env.backend=warp and device=cuda, then the same with
-#    env.backend=mujoco (networks on the GPU, worlds on the CPU). C MuJoCo at 4,096 worlds is slow:
-#    CYCLES (default 2) cuts both epochs to that many cycles so the pair fits a 10-minute call; their
-#    env steps/s compare all the same.
+#    env.backend=mujoco (networks on the GPU, worlds on the CPU). C MuJoCo at 4,096 worlds takes
+#    minutes a cycle on 16 cores, so its epoch runs MUJOCO_CYCLES cycles (default 2) to fit a
+#    10-minute call; the two compare by env steps/s (metrics_*.csv).
 # To $OUT (at most 8 files come back from a device machine): machine.txt (nvidia-smi, cores, commit,
 # pip freeze), bench_backends.md, and per backend train_<backend>.log and metrics_<backend>.csv.
 #
@@ -22,9 +23,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${OUT:?set OUT to the folder for the results}
-REPEATS=${REPEATS:-3}
-CYCLES=${CYCLES:-2}
-WORLDS=${WORLDS:-"64 256 1024 4096 16384"}
+REPEATS=${REPEATS:-1}
+STAGES=${STAGES:-"bench train"}  # one of them alone to rerun it
+MUJOCO_CYCLES=${MUJOCO_CYCLES:-2}
 export PYTHONUNBUFFERED=1 MUJOCO_GL=egl WANDB_MODE=offline
 
 if [ -d .whl ]; then
@@ -41,13 +42,19 @@ print("mujoco", mujoco.__version__, "mujoco_warp", mujoco_warp.__version__, "war
 EOF
 { nvidia-smi; nproc; git rev-parse HEAD; python3 -m pip freeze; } >"$OUT/machine.txt" 2>&1 || true
 
-# shellcheck disable=SC2086  # WORLDS is a list
-python3 benchmarks/bench_env.py --backends mujoco warp --device cuda --tasks pick_and_place \
-    --worlds $WORLDS --repeats "$REPEATS" 2>&1 | tee "$OUT/bench_backends.md"
+if [[ $STAGES == *bench* ]]; then
+    python3 benchmarks/bench_env.py --backends mujoco warp --device cuda --tasks pick_and_place \
+        --worlds 64 256 1024 4096 --repeats "$REPEATS" 2>&1 | tee "$OUT/bench_backends.md"
+    python3 benchmarks/bench_env.py --backends warp --device cuda --tasks pick_and_place \
+        --worlds 16384 --repeats "$REPEATS" 2>&1 | tee -a "$OUT/bench_backends.md"
+fi
 
+[[ $STAGES == *train* ]] || exit 0
 for backend in warp mujoco; do
+    cycles=20
+    if [ "$backend" = mujoco ]; then cycles=$MUJOCO_CYCLES; fi
     python3 scripts/train.py +exp=pick_and_place_human scale=paper scale.num_worlds=4096 \
-        scale.cycles_per_epoch="$CYCLES" epochs=1 video_every=0 device=cuda env.backend="$backend" \
+        scale.cycles_per_epoch="$cycles" epochs=1 video_every=0 device=cuda env.backend="$backend" \
         hydra.run.dir="/tmp/gpu_warp_check/train_$backend" 2>&1 | tee "$OUT/train_$backend.log"
     cp "/tmp/gpu_warp_check/train_$backend/metrics.csv" "$OUT/metrics_$backend.csv"
 done
