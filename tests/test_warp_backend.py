@@ -61,6 +61,16 @@ def test_missing_mujoco_warp_names_the_extra(monkeypatch):
         check_backend("warp")
 
 
+@needs_warp
+def test_a_missing_gpu_is_refused_in_one_line():
+    import warp
+
+    if warp.is_cuda_available():
+        pytest.skip("this machine has a CUDA device")
+    with pytest.raises(ValueError, match="warp device 'cuda' is not available here"):
+        make_env("reach", backend="warp", physics_device="cuda")
+
+
 def _train_config(**env):
     from hydra import compose, initialize_config_dir
 
