@@ -13,6 +13,7 @@ same MJCF, starts and actions, for every task over 64 worlds:
   each a few times what was measured);
 - the scripted oracles' success over 64 episodes within 2 points (one episode) of C MuJoCo's;
 - a pick-and-place grasp held through 100 steps of shaking (two amplitudes) as long as in C MuJoCo;
+- per-world physics randomisation (light's ranges) in Warp's batched model fields, following C MuJoCo;
 - a blown-up world flagged unstable and a reset clearing it, as in C MuJoCo.
 """
 
@@ -84,14 +85,6 @@ def test_config_selects_mujoco_by_default_and_refuses_an_unknown_backend():
     assert backend_of(_train_config()) == "mujoco"
     with pytest.raises(ValueError, match="is not a physics backend"):
         validate(_train_config(backend="physx"))
-
-
-@needs_warp
-def test_config_refuses_physics_randomisation_with_warp_before_any_work():
-    from torchrl_demoaug.learner.factories import validate
-
-    with pytest.raises(ValueError, match="randomises physics, which env.backend=warp does not support yet"):
-        validate(_train_config(backend="warp", randomization="light"))
 
 
 # -- equivalence with C MuJoCo (slow: Warp compiles its kernels on first use) --------------------
@@ -223,6 +216,29 @@ def test_a_grasp_holds_as_long_as_in_c_mujoco(amplitude):
         assert abs((w == 100).mean() - (c == 100).mean()) <= 3 / NUM_WORLDS, (
             f"worlds holding all 100 steps: C {(c == 100).mean():.3f}, warp {(w == 100).mean():.3f}"
         )
+
+
+@pytest.mark.slow
+def test_randomised_physics_per_world_follows_c_mujoco():
+    # Measured (pick_and_place, light's physics ranges, 64 worlds, seed 0): C MuJoCo's oracle actions
+    # replayed in Warp stay within 1.9e-3 (median world) and 8.5e-3 (90%); both succeed in 1.000.
+    pytest.importorskip("mujoco_warp")
+    physics_only = {"preset": "light", "action_latency": [0, 0], "obs_position_noise": [0, 0],
+                    "obs_angle_noise": [0, 0], "obs_dropout": [0, 0]}
+    sims = {b: TaskSimulation(make_task("pick_and_place"), num_worlds=NUM_WORLDS, seed=0, backend=b,
+                              randomization=physics_only) for b in ("mujoco", "warp")}
+    c_qpos, _, oracle_actions, c_success = _run(sims["mujoco"])
+    w_qpos, *_ = _run(sims["warp"], oracle_actions)
+    warp_success = _run(sims["warp"])[3]
+    _assert_within("randomised pick_and_place oracle qpos", _worst_per_world(c_qpos, w_qpos), (1e-2, 5e-2))
+    assert abs(warp_success.mean() - c_success.mean()) <= SUCCESS_POINTS + 1e-9
+    worlds = sims["warp"].worlds
+    for name in ("geom_friction", "geom_size", "body_mass", "actuator_gainprm", "geom_pos"):
+        rows = getattr(worlds._wmodel, name).numpy()
+        assert np.ptp(rows, axis=0).max() > 0, f"{name}: every world has the same"
+        np.testing.assert_allclose(rows[5].reshape(-1), getattr(worlds.models[5], name).reshape(-1), rtol=1e-6, atol=1e-7)
+    for sim in sims.values():
+        sim.close()
 
 
 @pytest.mark.slow

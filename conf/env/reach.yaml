@@ -7,5 +7,5 @@ redraw_solved_starts: false
 # or a mapping of ranges, e.g. env.randomization='{preset: light, action_latency: [0, 2]}'.
 randomization: none
 # The physics engine: mujoco (C MuJoCo, the results' engine) or warp (MuJoCo Warp, on `device`; needs
-# pip install -e '.[warp]'; no physics randomisation yet; docs/ENVIRONMENTS.md, "Physics backends").
+# pip install -e '.[warp]'; docs/ENVIRONMENTS.md, "Physics backends").
 backend: mujoco

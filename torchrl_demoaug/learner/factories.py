@@ -103,12 +103,8 @@ def validate(cfg: DictConfig) -> None:
         raise ValueError(f"buffer.normalizer_goals={cfg.buffer.normalizer_goals!r}: use {' or '.join(NORMALIZER_GOALS)}")
     if cfg.collector.backend not in ("direct", "process", "ray"):
         raise ValueError(f"collector.backend={cfg.collector.backend!r}: use direct, process or ray")
-    randomization = randomization_of(cfg)  # an unknown preset or a bad range fails here, naming it
-    backend = backend_of(cfg)
-    check_backend(backend)
-    if backend == "warp" and randomization.physics:
-        raise ValueError(f"env.randomization={cfg.env.randomization} randomises physics, which env.backend=warp does "
-                         "not support yet; use env.backend=mujoco or a randomisation of latency and sensing only")
+    randomization_of(cfg)  # an unknown preset or a bad range fails here, naming it
+    check_backend(backend_of(cfg))
     if cfg.scale.num_worlds < 1 or cfg.scale.cycles_per_epoch < 1:
         raise ValueError("scale.num_worlds and scale.cycles_per_epoch must be >= 1")
 

@@ -11,6 +11,9 @@ float64 numpy arrays like ``BatchedWorlds``'s, converted from the float32 state 
 how far trajectories drift from C MuJoCo is measured in tests/test_warp_backend.py and
 docs/ENVIRONMENTS.md ("Physics backends").
 
+Per-world physics (domain randomisation): ``use_own_models()`` gives the ``PER_WORLD_FIELDS`` a row
+per world in the Warp model; ``set_state(i)`` copies ``models[i]``'s values into row i.
+
 Devices: on Warp's ``cpu`` device the numpy face reads the Warp arrays through zero-copy views.
 On a CUDA device the physics stays on the GPU, the numpy face is one device-to-host copy per step
 (the controller and observations above this layer are numpy), and ``device_state`` holds torch
@@ -20,6 +23,7 @@ The CUDA path is written but has not been run or measured: no GPU was available 
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from typing import Any
 
@@ -49,6 +53,14 @@ _UNSTABLE_OVERFLOWS = int(
 # and random actions, read after every control step); about three times that, so no world overflows.
 CONTACTS_PER_WORLD = 64
 CONSTRAINTS_PER_WORLD = 256
+# The model fields that differ between worlds after use_own_models(): what TaskSimulation's physics
+# randomisation writes (envs/core.py) and what its mj_setConst derives from them, leaving out what only
+# rendering or sleeping reads. Each has a world dimension in MuJoCo Warp's Model.
+PER_WORLD_FIELDS = (
+    "geom_friction", "geom_size", "geom_rbound", "geom_aabb", "geom_pos",
+    "body_mass", "body_inertia", "body_subtreemass", "body_invweight0", "dof_invweight0",
+    "actuator_gainprm", "actuator_biasprm",
+)
 
 
 @wp.kernel(enable_backward=False)
@@ -144,8 +156,6 @@ class WarpWorlds:
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
 
         with wp.ScopedDevice(self.device):
-            self._wmodel = mjw.put_model(model)
-            self._wmodel.opt.warn_overflow = 0  # overflows are read from d.overflow into `unstable`, not printed
             self._wdata = mjw.make_data(model, nworld=n, nconmax=CONTACTS_PER_WORLD, njmax=CONSTRAINTS_PER_WORLD)
             d = self._wdata
             self._site_point = wp.zeros(n, dtype=wp.vec3)
@@ -160,18 +170,9 @@ class WarpWorlds:
             self._reset_mask = wp.zeros(n, dtype=wp.bool)
             self._staged_qpos = wp.zeros_like(d.qpos)
             self._staged_mocap_pos = wp.zeros_like(d.mocap_pos)
-            self._pending = np.zeros(n, dtype=bool)
-            # Compile every kernel once outside a capture (a capture records launches; it does not build
-            # modules), then record the two graphs.
-            self._apply_resets()
-            self._substeps_and_readout()
-            mjw.reset_data(self._wmodel, d)
-            with wp.ScopedCapture() as capture:
-                self._apply_resets()
-            self._reset_graph = capture.graph
-            with wp.ScopedCapture() as capture:
-                self._substeps_and_readout()
-            self._step_graph = capture.graph
+        self._pending = np.zeros(n, dtype=bool)
+        self._own_models = False
+        self._put_model_and_record()
         self.device_state = {
             "qpos": wp.to_torch(d.qpos),
             "qvel": wp.to_torch(d.qvel),
@@ -185,11 +186,32 @@ class WarpWorlds:
         self.datas = _WorldSnapshot(self)
 
     def use_own_models(self) -> None:
-        raise NotImplementedError(
-            "randomisation of physics is not supported by the warp backend yet: per-world friction, sizes, "
-            "masses and gains need the batched Warp model fields wired; use backend=mujoco, or a randomisation "
-            "without physics ranges (action latency and sensing work with either backend)"
-        )
+        """Give every world a copy of the model of its own, as ``BatchedWorlds`` does: what is written
+        into ``models[i]``'s ``PER_WORLD_FIELDS`` before ``set_state(i)`` becomes world i's physics."""
+        if self._own_models:
+            return
+        self.models = [copy.copy(self.model) for _ in range(self.num_worlds)]
+        self._own_models = True
+        self._put_model_and_record({name: self.num_worlds for name in PER_WORLD_FIELDS})
+
+    def _put_model_and_record(self, batch_sizes: dict[str, int] | None = None) -> None:
+        """The model on the device (``batch_sizes``: the fields with a row per world), and the two graphs,
+        which hold the model's arrays and so are recorded again with it."""
+        d = self._wdata
+        with wp.ScopedDevice(self.device):
+            self._wmodel = mjw.put_model(self.model, batch_sizes)
+            self._wmodel.opt.warn_overflow = 0  # overflows are read from d.overflow into `unstable`, not printed
+            # Compile every kernel once outside a capture (a capture records launches; it does not build
+            # modules), then record the two graphs.
+            self._apply_resets()
+            self._substeps_and_readout()
+            mjw.reset_data(self._wmodel, d)
+            with wp.ScopedCapture() as capture:
+                self._apply_resets()
+            self._reset_graph = capture.graph
+            with wp.ScopedCapture() as capture:
+                self._substeps_and_readout()
+            self._step_graph = capture.graph
 
     # -- the two recorded graphs ----------------------------------------------------
     def _apply_resets(self) -> None:
@@ -251,7 +273,9 @@ class WarpWorlds:
         from the same forward pass in C MuJoCo."""
         if not np.isfinite(qpos).all():  # C MuJoCo's forward pass below would crash on it
             raise ValueError(f"world {i}: qpos has non-finite entries at {np.flatnonzero(~np.isfinite(qpos)).tolist()}")
-        model, data = self.model, self._scratch
+        model, data = self.models[i], self._scratch
+        if self._own_models:
+            self._write_model_row(i)
         mujoco.mj_resetData(model, data)
         data.qpos[:] = qpos
         data.ctrl[:] = ctrl
@@ -268,6 +292,18 @@ class WarpWorlds:
         self.site_mat[i] = data.site_xmat[self._site_id].reshape(3, 3)
         mujoco.mj_jacSite(model, data, self.site_jac[i, :3], self.site_jac[i, 3:], self._site_id)
         self.body_mat[i] = data.xmat[self._body_ids].reshape(-1, 3, 3)
+
+    def _write_model_row(self, i: int) -> None:
+        for name in PER_WORLD_FIELDS:
+            field = getattr(self._wmodel, name)
+            # C MuJoCo's row as the Warp row's scalars (a vec3 field's row is [n, 3]; geom_aabb's [n, 2, 3]).
+            row = np.asarray(getattr(self.models[i], name), dtype=np.float32).reshape(
+                1, *field.shape[1:], *getattr(field.dtype, "_shape_", ())
+            )
+            if self.device.is_cpu:
+                field.numpy()[i : i + 1] = row
+            else:
+                field[i : i + 1].assign(row)
 
     def _stage(self, i: int, data: mujoco.MjData) -> None:
         for staged, value in (
