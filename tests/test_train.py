@@ -134,7 +134,7 @@ def test_a_checkpoint_continues_the_evaluation_envs_draws(randomization):
         (["env=push", "seed=-1"], "seed=-1 must be an integer >= 0"),
         (["env=push", "seed=abc"], "seed='abc' must be an integer >= 0"),
         (["+exp=push_drag", "demo.name=psuh_drag"], "demo 'psuh_drag' is neither a shipped recording (push_pickup, push_drag"),
-        (["+exp=stack_fast", "demo.tracking.position_gain=0"], "tracking position gain must be > 0, got 0"),
+        (["+exp=stack_fast", "demo.tracking.position_gain=0"], "demo.tracking.position_gain must be > 0, got 0.0"),
         (["env=push", "env.randomization=heavy"], "known presets: none, light, paper_hardware"),
         (["env=push", "env.randomization={obs_dropout: [0.2, 0.1]}"], "Randomization.obs_dropout=(0.2, 0.1): min 0.2 > max 0.1"),
         pytest.param(["env=push", "device=cuda"], "torch sees no CUDA GPU", id="cuda-without-gpu",
