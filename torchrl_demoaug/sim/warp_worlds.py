@@ -30,6 +30,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from torchrl_demoaug.sim.rendering import FrameRenderers
+
 try:
     import warp as wp
 
@@ -153,7 +155,7 @@ class WarpWorlds:
         self.ctrl = np.zeros((n, model.nu))
         self._scratch = mujoco.MjData(model)  # set_state's forward pass, in float64 as BatchedWorlds's
         self.mocap_pos = np.tile(self._scratch.mocap_pos, (n, 1, 1))
-        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self._renderers = FrameRenderers(model)
 
         with wp.ScopedDevice(self.device):
             self._wdata = mjw.make_data(model, nworld=n, nconmax=CONTACTS_PER_WORLD, njmax=CONSTRAINTS_PER_WORLD)
@@ -320,14 +322,7 @@ class WarpWorlds:
     def render(self, i: int = 0, camera: str = "front", width: int = 480, height: int = 360) -> np.ndarray:
         """RGB frame ``[height, width, 3]`` (uint8) of world ``i`` from ``camera``, drawn by C MuJoCo's
         renderer from the world's state."""
-        renderer = self._renderers.get((width, height))
-        if renderer is None:
-            renderer = mujoco.Renderer(self.model, height=height, width=width)
-            self._renderers[(width, height)] = renderer
-        renderer.update_scene(self.datas[i], camera=camera)
-        return renderer.render()
+        return self._renderers.frame(self.datas[i], camera, width, height)
 
     def close(self) -> None:
-        for renderer in self._renderers.values():
-            renderer.close()
-        self._renderers.clear()
+        self._renderers.close()

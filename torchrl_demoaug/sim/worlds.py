@@ -17,6 +17,8 @@ from concurrent.futures import ThreadPoolExecutor
 import mujoco
 import numpy as np
 
+from torchrl_demoaug.sim.rendering import FrameRenderers
+
 _BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
 _BADQVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
 _BADQPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
@@ -66,7 +68,7 @@ class BatchedWorlds:
         self._chunks = [range(a, b) for a, b in itertools.pairwise(bounds)]
         self._pool = ThreadPoolExecutor(threads) if threads > 1 else None
         self._ctrl = np.zeros((n, model.nu))
-        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self._renderers = FrameRenderers(model)
 
     def use_own_models(self) -> None:
         """Give every world a copy of the model of its own, so per-world physics parameters
@@ -133,17 +135,10 @@ class BatchedWorlds:
     def render(self, i: int = 0, camera: str = "front", width: int = 480, height: int = 360) -> np.ndarray:
         """RGB frame ``[height, width, 3]`` (uint8) of world ``i`` from ``camera`` (drawn with the
         shared model's geometry: a randomised cube size or table height does not show)."""
-        renderer = self._renderers.get((width, height))
-        if renderer is None:
-            renderer = mujoco.Renderer(self.model, height=height, width=width)
-            self._renderers[(width, height)] = renderer
-        renderer.update_scene(self.datas[i], camera=camera)
-        return renderer.render()
+        return self._renderers.frame(self.datas[i], camera, width, height)
 
     def close(self) -> None:
-        for renderer in self._renderers.values():
-            renderer.close()
-        self._renderers.clear()
+        self._renderers.close()
         if self._pool is not None:
             self._pool.shutdown(wait=False)
             self._pool = None
