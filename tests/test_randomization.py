@@ -124,6 +124,25 @@ def test_reach_scale_scales_each_axis_of_the_displacement():
     assert np.std(gains[:, 0] - gains[:, 2]) > 0.1  # the axes are drawn apart
 
 
+def test_momentum_carries_the_last_command_into_the_next_step():
+    # With half the last command carried over, a zero action after three full steps along x still
+    # moves the hand on (half, then a quarter of a step's command), where the plain arm stops.
+    plain = TaskSimulation(make_task("reach"), 1, seed=0)
+    carried = TaskSimulation(make_task("reach"), 1, seed=0, randomization=Randomization(action_momentum=(0.5, 0.5)))
+    actions = [[1.0, 0.0, 0.0, 0.0]] * 3 + [[0.0, 0.0, 0.0, 0.0]] * 2
+
+    def x_steps(sim):
+        x = [sim.observe().observation[0, 0]]
+        x += [sim.step(np.array([a])).obs.observation[0, 0] for a in actions]
+        return np.diff(x)
+
+    plain_steps, carried_steps = x_steps(plain), x_steps(carried)
+    assert abs(plain_steps[3]) < 0.005 and carried_steps[3] > 0.01 and carried_steps[4] > 0.005
+    assert carried_steps[0] < 0.7 * plain_steps[0]  # it also starts late
+    with pytest.raises(ValueError, match="Randomization.action_momentum="):
+        Randomization(action_momentum=(0.0, 1.0))
+
+
 def test_start_gripper_width_opens_the_fingers_at_each_episode_start():
     r = Randomization(start_gripper_width=(0.0, 0.08))
     sim = TaskSimulation(make_task("pick_and_place"), 16, seed=0, randomization=r)

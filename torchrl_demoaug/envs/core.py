@@ -94,6 +94,7 @@ class TaskSimulation:
         self._randomized = not self.randomization.is_none
         self._delays_actions = self.randomization.latency
         self._scales_reach = self.randomization.action_gain_scale != (1.0, 1.0)
+        self._carries_motion = self.randomization.action_momentum != (0.0, 0.0)
         self._senses = self.randomization.sensing
         self.num_worlds = num_worlds
         model = build_model(task.objects, task.targets)
@@ -187,6 +188,8 @@ class TaskSimulation:
         }
         self.action_latency = np.zeros(n, dtype=np.int64)
         self._reach_scale = np.ones((n, 3))
+        self._momentum = np.zeros((n, 3))
+        self._last_motion = np.zeros((n, 3))  # the displacement command that took effect last step
         self._action_history = np.zeros((r.action_latency[1] + 1, n, ACTION_DIM))
         self._obs_position_noise = np.zeros(n)
         self._obs_angle_noise = np.zeros(n)
@@ -224,6 +227,8 @@ class TaskSimulation:
             object_starts[:, 2] = object_starts[:, 2] * s + d.table_height_offset
         self.action_latency[i] = d.action_latency
         self._reach_scale[i] = d.action_gain_scale
+        self._momentum[i] = d.action_momentum
+        self._last_motion[i] = 0.0
         self._action_history[:, i] = 0.0
         self._obs_position_noise[i] = d.obs_position_noise
         self._obs_angle_noise[i] = d.obs_angle_noise
@@ -295,6 +300,10 @@ class TaskSimulation:
         action = np.minimum(np.maximum(action, -1.0), 1.0)
         if self._delays_actions:
             action = self._delay(action)
+        if self._carries_motion:
+            motion = self._momentum * self._last_motion + (1.0 - self._momentum) * action[:, :3]
+            self._last_motion[:] = motion
+            action = np.concatenate([motion, action[:, 3:]], axis=1)
         if self._scales_reach:
             action = np.concatenate([action[:, :3] * self._reach_scale, action[:, 3:]], axis=1)
         w = self.worlds

@@ -69,6 +69,9 @@ class Randomization:
     obs_dropout: Range = (0.0, 0.0)  # probability per step and block that its entries are held
     table_height_offset: Range = (0.0, 0.0)  # m, table top (and the blocks' starts) shifted up
     action_gain_scale: Range = (1.0, 1.0)  # factor on the end-effector displacement per unit action, one draw per axis
+    # Share of the last step's displacement command carried into this one, per axis: an arm that keeps
+    # moving after a zero action and turns late (panda-gym's). 0: none.
+    action_momentum: Range = (0.0, 0.0)
     # m, the fingers' opening at the episode start. None: the robot's neutral pose (open, 8 cm).
     start_gripper_width: Range | None = None
 
@@ -103,6 +106,8 @@ class Randomization:
                 fail(f.name, "a cube size scale must lie in [0.5, 1.5]")
             if f.name == "table_height_offset" and not (-0.05 <= lo and hi <= 0.05):
                 fail(f.name, "a table height offset must lie in [-0.05, 0.05] m")
+            if f.name == "action_momentum" and not (0.0 <= lo and hi < 1.0):
+                fail(f.name, "a share of the last command must lie in [0, 1)")
             if f.name == "start_gripper_width" and not (0.0 <= lo and hi <= MAX_START_GRIPPER_WIDTH):
                 fail(f.name, f"the Panda's fingers open from 0 to {MAX_START_GRIPPER_WIDTH} m")
 
@@ -127,7 +132,8 @@ class Randomization:
     @property
     def control(self) -> bool:
         """Whether the controller's reach or the fingers' start is randomised."""
-        return self.action_gain_scale != (1.0, 1.0) or self.start_gripper_width is not None
+        return (self.action_gain_scale != (1.0, 1.0) or self.action_momentum != (0.0, 0.0)
+                or self.start_gripper_width is not None)
 
     @property
     def sensing(self) -> bool:
@@ -227,9 +233,9 @@ PRESETS: dict[str, Randomization] = {
     # What another simulator does differently with the same action (measured side by side:
     # benchmarks/compare_arm_response.py, docs/ENVIRONMENTS.md): panda-gym's arm moves 0.8x this one's
     # distance along x and 1.5x along z for a unit action and keeps moving a step after a zero
-    # action, and its fingers start closed. Reach per action 0.7-1.5x per axis (the servos saturate
-    # near 3.5 cm a step, 1.2x), softer or stiffer servos and a step of latency for the lag and the
-    # overshoot, any finger opening at the start, friction from panda-gym's 0.25 towards a real
+    # action (4.5 cm along z, and two more steps down after the command turned up), and its fingers
+    # start closed. Reach per action 0.7-1.5x per axis (the servos saturate near 3.5 cm a step, 1.2x),
+    # softer or stiffer servos and a step of latency for the lag and the overshoot, any finger opening at the start, friction from panda-gym's 0.25 towards a real
     # table's. Not the hardware env's speed cap (1 cm a step, 0.35x): a 50-step episode at that reach
     # leaves no time for a far goal.
     "transfer": Randomization(
@@ -268,6 +274,7 @@ class WorldDraw:
     obs_dropout: float
     table_height_offset: float
     action_gain_scale: np.ndarray  # [3], per axis
+    action_momentum: np.ndarray  # [3], per axis
     start_gripper_width: float | None  # None: the robot's neutral opening
 
 
@@ -296,5 +303,6 @@ def draw(randomization: Randomization, rng: np.random.Generator, n_objects: int)
         obs_dropout=float(uniform(r.obs_dropout, 0.0)),
         table_height_offset=float(uniform(r.table_height_offset, 0.0)),
         action_gain_scale=uniform(r.action_gain_scale, 1.0, 3),
+        action_momentum=uniform(r.action_momentum, 0.0, 3),
         start_gripper_width=uniform(r.start_gripper_width, None),  # None: the robot's neutral opening
     )
