@@ -145,6 +145,17 @@ PATH_OPTIONS = (
 )
 
 
+def augment_at_paper_settings(demo, options: dict, attempts: int, num_worlds: int, seed: int) -> DemoAugmenter:
+    """At least ``attempts`` augmentation attempts of ``demo`` with the tracking ``options``, at the
+    paper presets' settings (gripper scale 0.3, redrawn solved starts, the authors' noise)."""
+    sim = TaskSimulation(make_task(demo.task, redraw_solved_starts=True), num_worlds, seed, gripper_action_scale=0.3)
+    augmenter = DemoAugmenter(sim, demo, NoiseRanges(process="authors"), seed=seed, tracking=Tracking(**options))
+    while augmenter.attempts < attempts:
+        augmenter.run_batch()
+    sim.close()
+    return augmenter
+
+
 def path_options(demos: list[str], attempts: int, num_worlds: int, seed: int) -> None:
     """Success share as the path options are added, at the paper presets' env and noise (gripper
     scale 0.3, redrawn solved starts, the authors' noise process and ranges)."""
@@ -157,12 +168,7 @@ def path_options(demos: list[str], attempts: int, num_worlds: int, seed: int) ->
             if stack_only and demo.task != "stack":
                 continue
             options |= added
-            sim = TaskSimulation(make_task(demo.task, redraw_solved_starts=True), num_worlds, seed,
-                                 gripper_action_scale=0.3)
-            augmenter = DemoAugmenter(sim, demo, NoiseRanges(process="authors"), seed=seed, tracking=Tracking(**options))
-            while augmenter.attempts < attempts:
-                augmenter.run_batch()
-            sim.close()
+            augmenter = augment_at_paper_settings(demo, options, attempts, num_worlds, seed)
             print(f"| {name} | {label} | {augmenter.attempts} | {augmenter.successes / augmenter.attempts:.3f} | "
                   f"{augmenter.failures.summary() or '-'} |", flush=True)
     print()
@@ -189,12 +195,7 @@ def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int) -> N
             continue
         shares = []
         for options in ({}, all_options):
-            sim = TaskSimulation(make_task(demo.task, redraw_solved_starts=True), num_worlds, seed,
-                                 gripper_action_scale=0.3)
-            augmenter = DemoAugmenter(sim, demo, NoiseRanges(process="authors"), seed=seed, tracking=Tracking(**options))
-            while augmenter.attempts < attempts:
-                augmenter.run_batch()
-            sim.close()
+            augmenter = augment_at_paper_settings(demo, options, attempts, num_worlds, seed)
             shares.append(augmenter.successes / augmenter.attempts)
         style = f" ({demo.source['style']})" if demo.source.get("style") else ""
         print(f"| {name} | {demo.task}{style} | {shares[0]:.3f} | {shares[1]:.3f} | {augmenter.failures.summary() or '-'} |",
