@@ -118,6 +118,7 @@ def make_env(
         pose_smoothing=cfg.env.pose_smoothing,
         velocity_smoothing=cfg.env.velocity_smoothing,
         hidden_block_follow_radius=cfg.env.hidden_block_follow_radius,
+        capped_steps=cfg.env.capped_steps,
         safety=SafetyLimits(**OmegaConf.to_container(cfg.safety)),
     )
     recorder = EpisodeRecorder(Path(cfg.output_dir) / "episodes", len(task.objects), cfg.recording.image_every)

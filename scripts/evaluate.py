@@ -25,8 +25,9 @@ Transfer: ``--sim panda-gym`` also runs the policy in panda-gym's PyBullet task 
 same name, zero-shot, the observation and action mapped as envs/panda_gym_transfer.py
 says; ``--sim twin`` on the MuJoCo twin of the hardware env at the hardware's settings
 (hardware/twin_transfer.py: wrist-camera images through the AprilTag tracker, the 0.25 m/s
-speed cap), scored by the twin's physics, with the perception's verdict beside it; ``--sim
-panda-gym twin`` both. ``--save`` writes the scores to ``transfer.json`` (results.py files it),
+speed cap), scored by the twin's physics, with the perception's verdict beside it;
+``--sim twin-stretched`` the same with a capped step taking the control periods it needs
+(``HardwareEnvConfig.capped_steps``); ``--sim panda-gym twin`` both. ``--save`` writes the scores to ``transfer.json`` (results.py files it),
 merged into one of the same checkpoint, seed and episode count that the other ``--sim`` wrote:
 
     python scripts/evaluate.py runs/pick_and_place/<run> --episodes 100 --sim panda-gym twin --save
@@ -63,11 +64,13 @@ def main() -> None:
                         help="write the result to <run_dir>/evaluation.json (results.py files it with the record)")
     parser.add_argument("--why", action="store_true",
                         help="also say why each failed episode failed (block never moved, dropped, the other block hit, ...)")
-    parser.add_argument("--sim", nargs="+", choices=["own", "panda-gym", "twin"], default=["own"],
+    parser.add_argument("--sim", nargs="+", choices=["own", "panda-gym", "twin", "twin-stretched"], default=["own"],
                         help="panda-gym: also in panda-gym's PyBullet task of the same name, zero-shot (the transfer "
                         "extra); twin: also on the MuJoCo twin of the hardware env at the hardware's settings (perception "
-                        "in the loop, the 0.25 m/s speed cap; about 5 s an episode on one core); with --save, the scores "
-                        "go to <run_dir>/transfer.json")
+                        "in the loop, the 0.25 m/s speed cap; about 5 s an episode on one core); twin-stretched: the "
+                        "same with the cap stretching a step over the periods it needs rather than shortening it "
+                        "(the hardware env's capped_steps=stretched); with --save, the scores go to "
+                        "<run_dir>/transfer.json")
     parser.add_argument("--twin-max-frames-unseen", type=int, default=None, metavar="K",
                         help="with --sim twin: end an episode when a block is unseen for more than K frames, as the "
                         "hardware does (its default 10); default: never, since the wrist camera cannot see a block "
@@ -91,7 +94,7 @@ def main() -> None:
     if elsewhere and (args.perturb or args.handover or args.explore):
         parser.error(f"--sim {' '.join(elsewhere)} scores the deterministic policy alone: "
                      "not with --perturb, --handover or --explore")
-    if args.twin_max_frames_unseen is not None and "twin" not in args.sim:
+    if args.twin_max_frames_unseen is not None and not {"twin", "twin-stretched"} & set(args.sim):
         parser.error("--twin-max-frames-unseen is a setting of the twin: give --sim twin")
     if args.twin_max_frames_unseen is not None and args.twin_max_frames_unseen < 0:
         parser.error(f"--twin-max-frames-unseen {args.twin_max_frames_unseen}: a count of frames, >= 0")
@@ -153,16 +156,18 @@ def transfer(args, policy, cfg, epoch: int, own: float, task) -> None:
 
         result["panda_gym"] = panda_gym_success(policy, task, args.episodes, args.seed, scale)
         rows.append((f"panda-gym {PANDA_GYM_IDS[task.name]} (PyBullet)", f"{result['panda_gym']:.3f}", ""))
-    if "twin" in args.sim:
+    for sim, capped_steps in (("twin", "shortened"), ("twin-stretched", "stretched")):
+        if sim not in args.sim:
+            continue
         from torchrl_demoaug.hardware.twin_transfer import twin_success
 
-        twin = twin_success(policy, task, args.episodes, args.seed, scale, args.twin_max_frames_unseen)
-        result["twin"] = twin.physics
-        rows.append(("the hardware's MuJoCo twin (wrist camera + tags, 0.25 m/s cap)",
+        twin = twin_success(policy, task, args.episodes, args.seed, scale, args.twin_max_frames_unseen, capped_steps)
+        result[sim.replace("-", "_")] = twin.physics
+        rows.append((f"the hardware's MuJoCo twin (wrist camera + tags, 0.25 m/s cap, {capped_steps} steps)",
                      f"{twin.physics:.3f} by its physics", f"{twin.perceived:.3f}"))
         limit = args.twin_max_frames_unseen
         unseen = "never" if limit is None else f"after more than {limit} frames"
-        print(f"twin episodes (a block unseen ends one: {unseen}) ended by: "
+        print(f"{sim} episodes (a block unseen ends one: {unseen}) ended by: "
               + ", ".join(f"{reason} ({count})" for reason, count in twin.stop_reasons.items()))
     print("\n| sim | episodes | success | by the perception |\n|---|---|---|---|")
     for sim, success, perceived in rows:

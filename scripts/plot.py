@@ -146,9 +146,11 @@ def final_policies(runs) -> list[str]:
 def transfer_table(runs) -> list[str]:
     """Per seed whose record holds ``transfer.json`` (``evaluate.py --sim panda-gym twin --save``): its final
     policy's success in this project's sim and zero-shot in panda-gym's task and on the hardware's MuJoCo twin
-    (by its physics), over the same count of episodes; "-" for a sim it was not scored in."""
-    lines = ["| experiment | seed | episodes | this project's sim (MuJoCo) | panda-gym (PyBullet) | hardware twin |",
-             "|---|---|---|---|---|---|"]
+    (by its physics; its steps shortened or stretched by the speed cap), over the same count of episodes; "-" for
+    a sim it was not scored in."""
+    header = ("| experiment | seed | episodes | this project's sim (MuJoCo) | panda-gym (PyBullet) | hardware twin "
+              "| hardware twin, stretched steps |")
+    lines = [header, "|---|---|---|---|---|---|---|"]
     for name, seeds in sorted(runs.items()):
         for columns in seeds:
             path = columns["record"] / TRANSFER_FILE
@@ -156,7 +158,7 @@ def transfer_table(runs) -> list[str]:
                 transfer = json.loads(path.read_text())
                 seed = OmegaConf.load(columns["record"] / "train_config.yaml").seed
                 scores = " | ".join(f"{transfer[key]:.3f}" if key in transfer else "-"
-                                    for key in ("own", "panda_gym", "twin"))
+                                    for key in ("own", "panda_gym", "twin", "twin_stretched"))
                 lines.append(f"| {name} | {seed} | {transfer['episodes']} | {scores} |")
     return lines if len(lines) > 2 else []
 

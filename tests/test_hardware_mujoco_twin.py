@@ -190,3 +190,30 @@ def test_an_arm_driven_past_the_box_top_stops_at_it():
     finally:
         env.close()
         twin.close()
+
+
+@pytest.mark.parametrize(("capped_steps", "reach"), [("shortened", (0.006, 0.011)), ("stretched", (0.025, 0.05))])
+def test_a_capped_step_is_shortened_or_stretched_over_the_periods_it_needs(capped_steps, reach):
+    """A full action along x asks for 5 cm: shortened, the 0.25 m/s cap lets the target move 1 cm in its one
+    period; stretched, the step takes the 5 periods the cap needs and the arm covers about as much as the
+    sim's arm does in one step (3-4 cm, docs/ENVIRONMENTS.md), never faster than the cap."""
+    env, twin = make_twin_env("push", capped_steps=capped_steps)
+    try:
+        td = env.reset()
+        before = twin.sim.worlds.site_pos[0].copy()
+        elapsed = twin.sim.worlds.datas[0].time
+        td["action"] = torch.tensor([[1.0, 0.0, 0.0, 0.0]])
+        td = env.step(td)["next"]
+        moved = twin.sim.worlds.site_pos[0] - before
+        periods = round((twin.sim.worlds.datas[0].time - elapsed) / env.config.control_period)
+        assert reach[0] < moved[0] < reach[1], moved
+        assert periods == (5 if capped_steps == "stretched" else 1)
+        assert np.linalg.norm(td["observation"][0, 3:6].numpy()) < 0.25 * 1.1
+    finally:
+        env.close()
+        twin.close()
+
+
+def test_capped_steps_is_one_of_two_ways():
+    with pytest.raises(ValueError, match="capped_steps='slow': one of shortened, stretched"):
+        HardwareEnvConfig(capped_steps="slow")

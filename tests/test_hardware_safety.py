@@ -47,3 +47,12 @@ def test_the_console_operator_moves_only_on_yes():
         raise EOFError
 
     assert not ConsoleOperator(input_function=no_terminal).confirm_recovery("reflex")
+
+
+def test_the_periods_a_capped_target_needs():
+    limits = SafetyLimits(max_ee_speed=0.25)  # 1 cm a 40 ms period
+    here = np.zeros(3)
+    assert limits.periods_to_reach(here, here, period=0.04) == 1  # a step takes at least its period
+    assert limits.periods_to_reach(here, here + [0.01, 0.0, 0.0], period=0.04) == 1
+    assert limits.periods_to_reach(here, here + [0.03, 0.0, 0.0], period=0.04) == 3  # exactly 3 caps: 3, not 4
+    assert limits.periods_to_reach(here, here + [0.0, 0.03, 0.04], period=0.04) == 5

@@ -37,11 +37,12 @@ def test_the_twin_score_of_a_trained_run_is_saved_beside_panda_gyms(tmp_path):
     (run / TRANSFER_FILE).write_text(json.dumps({"episodes": 2, "seed": 123, "epoch": 0, "own": 0.0, "panda_gym": 0.5}))
     environment = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     finished = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "evaluate.py"), str(run), "--episodes", "2", "--sim", "twin", "--save"],
+        [sys.executable, str(ROOT / "scripts" / "evaluate.py"), str(run), "--episodes", "2", "--sim", "twin", "twin-stretched", "--save"],
         capture_output=True, text=True, env=environment, timeout=600, check=False,
     )
     assert finished.returncode == 0, finished.stderr[-3000:]
     assert "by its physics" in finished.stdout and "time limit (2)" in finished.stdout  # no episode cut short
+    assert "stretched steps" in finished.stdout
     saved = json.loads((run / TRANSFER_FILE).read_text())
-    assert 0.0 <= saved["twin"] <= 1.0
+    assert 0.0 <= saved["twin"] <= 1.0 and 0.0 <= saved["twin_stretched"] <= 1.0
     assert saved["panda_gym"] == 0.5 and saved["epoch"] == 0 and saved["episodes"] == 2

@@ -18,7 +18,12 @@ An episode:
 - step: the action means what it means in sim (EE target = EE + 0.05 m *
   a[:3], gripper width target = width + 0.2 m * gripper_action_scale * a[3]); the target is
   speed-limited and clipped to the workspace box (safety.py), sent, and one
-  control period later the state and a camera frame are read.
+  control period later the state and a camera frame are read. With
+  ``capped_steps="stretched"`` a step the speed cap would shorten takes as many
+  control periods as the cap needs instead, the target moving at the cap from
+  wherever the arm is, and the frame is read after the last: the arm moves as far
+  per action as in training (about 3 cm where the default cap allows 1 cm), at the
+  cap's speed, and an episode takes longer.
 - the episode ends (``done`` and ``truncated``, the robot holding) at the
   task's episode length, on a robot error, when a block has not been seen for
   more than ``max_frames_unseen`` frames in which it should have been (it was
@@ -67,6 +72,7 @@ TIME_LIMIT = "time limit"
 GRIPPER_OPEN_TOLERANCE = 0.005  # metres short of the open width that still counts as open
 SAME_WAYPOINT = 0.002  # metres: reset way-points closer than this are merged
 NEAR_HAND = 0.1  # metres: a block this close to the end effector may be moved by it
+CAPPED_STEPS = ("shortened", "stretched")
 
 
 def sim_start_ee_position(task: Task) -> np.ndarray:
@@ -94,6 +100,13 @@ class HardwareEnvConfig:
     velocity_smoothing: float = 0.5
     hidden_block_follow_radius: float = 0.05  # a hidden block this close to the hand moves with it (0: stays put)
     safety: SafetyLimits = field(default_factory=SafetyLimits)
+    # A step whose target the speed cap would hold back: "shortened" moves as far as one control period
+    # at the cap allows; "stretched" takes as many periods as the cap needs to get there.
+    capped_steps: str = "shortened"
+
+    def __post_init__(self):
+        if self.capped_steps not in CAPPED_STEPS:
+            raise ValueError(f"capped_steps={self.capped_steps!r}: one of {', '.join(CAPPED_STEPS)}")
 
 
 class FrankaHardwareEnv(EnvBase):
@@ -146,6 +159,7 @@ class FrankaHardwareEnv(EnvBase):
         self.recorder = recorder
         self.interrupt = interrupt or OperatorInterrupt()
         self.max_episode_steps = config.max_episode_steps or task.max_episode_steps
+        self.stretches_steps = config.capped_steps == "stretched"
         self.base_in_world = np.asarray(config.base_in_world, dtype=np.float64)
         self.world_from_base = translation_only(self.base_in_world)
         start = sim_start if config.start_ee_position is None else np.asarray(config.start_ee_position, float)
@@ -378,7 +392,7 @@ class FrankaHardwareEnv(EnvBase):
         action = np.clip(action, -1.0, 1.0)
         stop_reason = None
         ee, width = self._ee_world(self._state), self._state.gripper_width
-        target, gripper_target, limited = ee, width, False
+        target, gripper_target, limited, periods = ee, width, False, 0
         detections, measurements, image = [], {}, None
         if self.interrupt.requested:
             stop_reason = f"operator stop ({self.interrupt.reason})"
@@ -388,13 +402,18 @@ class FrankaHardwareEnv(EnvBase):
                 now = self.robot.read_state()
                 ee, width = self._ee_world(now), now.gripper_width
                 desired = ee + action[:3] * EE_STEP
-                target, limited = self.safety.step_target(ee, desired, self.config.control_period)
+                period = self.config.control_period
+                periods = self.safety.periods_to_reach(ee, desired, period) if self.stretches_steps else 1
                 gripper_step = GRIPPER_STEP * self.config.gripper_action_scale
                 gripper_target = float(np.clip(width + action[3] * gripper_step, 0.0, MAX_GRIPPER_WIDTH))
-                self.robot.move_ee(self._to_base(target))
                 self.robot.move_gripper(gripper_target)
-                self.robot.advance(self.config.control_period)
-                self._state = self.robot.read_state()
+                here = ee
+                for _ in range(periods):
+                    target, limited = self.safety.step_target(here, desired, period)
+                    self.robot.move_ee(self._to_base(target))
+                    self.robot.advance(period)
+                    self._state = self.robot.read_state()
+                    here = self._ee_world(self._state)
                 frame, detections, measurements = self._look(self._state)
                 image = frame.rgb
             except RobotError as error:
@@ -415,6 +434,7 @@ class FrankaHardwareEnv(EnvBase):
                 ee_target=target,
                 gripper_target=gripper_target,
                 target_limited=limited,
+                control_periods=periods,
                 detections=detections,
                 measurements=measurements,
                 frames_unseen=self.tracker.frames_unseen,

@@ -43,6 +43,7 @@ class StepTelemetry:
     frames_unseen: np.ndarray  # [n_blocks]
     duration: float  # seconds the step took
     image: np.ndarray | None = None
+    control_periods: int = 1  # periods the step took (more than 1: stretched by the speed cap)
 
 
 @dataclass
@@ -102,6 +103,7 @@ class EpisodeRecorder:
             "tag_corners": corners,
             "tag_decision_margin": margins,
             "duration": np.array([telemetry.duration]),
+            "control_periods": np.array([telemetry.control_periods]),
         }
         # The env's batch size is [1]: give every entry that leading dimension.
         return TensorDict({k: torch.as_tensor(np.asarray(v))[None] for k, v in values.items()}, batch_size=batch_size)

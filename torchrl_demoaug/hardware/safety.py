@@ -7,6 +7,7 @@ are in the sim's world frame (table top at z = 0).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,6 +39,13 @@ class SafetyLimits:
 
     def clip_to_workspace(self, position: np.ndarray) -> np.ndarray:
         return np.clip(position, self.workspace_min, self.workspace_max)
+
+    def periods_to_reach(self, current: np.ndarray, target: np.ndarray, period: float) -> int:
+        """Control periods of ``period`` s that the speed cap needs to carry the target from ``current`` to
+        ``target`` (at least 1)."""
+        length = float(np.linalg.norm(np.asarray(target, dtype=np.float64) - current))
+        # A hair of slack: a displacement of exactly n caps is n periods, not n + 1 by rounding.
+        return max(1, math.ceil(length / (self.max_ee_speed * period) - 1e-9))
 
     def step_target(self, current: np.ndarray, target: np.ndarray, period: float) -> tuple[np.ndarray, bool]:
         """The target actually sent for one control step, and whether the limits changed it."""

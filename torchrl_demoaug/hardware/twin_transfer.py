@@ -45,10 +45,12 @@ class TwinScore:
 
 
 def twin_success(
-    policy, task: Task, episodes: int, seed: int, gripper_action_scale: float, max_frames_unseen: int | None = None
+    policy, task: Task, episodes: int, seed: int, gripper_action_scale: float, max_frames_unseen: int | None = None,
+    capped_steps: str = "shortened",
 ) -> TwinScore:
     """The deterministic ``policy`` over ``episodes`` twin episodes (block starts and goals drawn from
-    ``seed``, kept where the survey camera sees them); ``max_frames_unseen`` None: the episode length."""
+    ``seed``, kept where the survey camera sees them); ``max_frames_unseen`` None: the episode length;
+    ``capped_steps``: the hardware env's (``HardwareEnvConfig.capped_steps``)."""
     if episodes < 1:
         raise ValueError(f"episodes={episodes}: score at least one episode")
     layout = TagLayout.default(len(task.objects), goal_tag_id=GOAL_TAG_ID)
@@ -58,6 +60,7 @@ def twin_success(
         gripper_action_scale=gripper_action_scale,
         max_episodes=episodes,
         safety=SafetyLimits(max_frames_unseen=max_frames_unseen),
+        capped_steps=capped_steps,
     )
     # The recordings (steps, camera frames) only feed the episode summaries here: a scratch folder.
     with tempfile.TemporaryDirectory(prefix="twin_episodes_") as recordings, ExitStack() as stack:
