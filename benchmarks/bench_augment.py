@@ -32,7 +32,8 @@ import numpy as np
 from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower
 from torchrl_demoaug.demos.format import DemoFormatError
 from torchrl_demoaug.demos.noise import DEFAULT_OU_DT, NoiseRanges
-from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, import_oculus, load_shipped
+from torchrl_demoaug.demos.oculus import import_oculus, load_shipped
+from torchrl_demoaug.demos.recordings import SHIPPED_DEMOS
 from torchrl_demoaug.demos.tracking import AUTHORS_GRIPPER_GAIN, Tracking
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.tasks import make_task

@@ -18,7 +18,8 @@ from pathlib import Path
 from torchrl_demoaug.demos.augment import DemoAugmenter
 from torchrl_demoaug.demos.format import DemoFormatError, Demonstration
 from torchrl_demoaug.demos.noise import NoiseRanges
-from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, import_oculus
+from torchrl_demoaug.demos.oculus import import_oculus
+from torchrl_demoaug.demos.recordings import SHIPPED_DEMOS
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.tasks import make_task
 

@@ -35,7 +35,8 @@ from torchrl_demoaug.demos.augment import DemoAugmenter, save_demo_buffer
 from torchrl_demoaug.demos.format import Demonstration, load
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.nonhuman import agent_demonstration
-from torchrl_demoaug.demos.oculus import DEFAULT_DEMO_FOR_TASK, SHIPPED_DEMOS, import_oculus, load_shipped
+from torchrl_demoaug.demos.oculus import import_oculus, load_shipped
+from torchrl_demoaug.demos.recordings import DEFAULT_DEMO_FOR_TASK, SHIPPED_DEMOS
 from torchrl_demoaug.demos.tracking import Tracking
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.envs.layout import ee_position

@@ -31,10 +31,12 @@ import torch
 from omegaconf import OmegaConf
 
 from torchrl_demoaug.demos.augment import DemoAugmenter
+from torchrl_demoaug.demos.auto_cut import auto_cut
 from torchrl_demoaug.demos.format import DemoFormatError, Demonstration
 from torchrl_demoaug.demos.noise import NoiseRanges
-from torchrl_demoaug.demos.oculus import MAX_FINGER, auto_cut, import_oculus, read_vr_frames, vr_to_sim
+from torchrl_demoaug.demos.oculus import import_oculus
 from torchrl_demoaug.demos.tracking import Tracking
+from torchrl_demoaug.demos.vr_reader import MAX_FINGER, read_vr_frames, vr_to_sim
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.envs.layout import ee_position
 from torchrl_demoaug.errors import one_line_errors
@@ -148,6 +150,9 @@ def plot_cut(path: Path, demo: Demonstration, out: Path) -> None:
 
 @one_line_errors
 def main(argv: list[str]) -> int:
+    if argv[:1] in (["-h"], ["--help"]):
+        print(__doc__)
+        return 0
     if not argv or "=" in argv[0]:
         print(__doc__)
         return 2

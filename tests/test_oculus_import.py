@@ -1,21 +1,18 @@
 """The VR importer: the shipped recordings, the axis mapping and trims, round trips, malformed files, the automatic cut."""
 
 import hashlib
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from torchrl_demoaug.demos.auto_cut import auto_cut
 from torchrl_demoaug.demos.format import DemoFormatError, load
-from torchrl_demoaug.demos.oculus import (
-    SHIPPED_DEMOS,
-    SHIPPED_DIR,
-    auto_cut,
-    import_oculus,
-    load_shipped,
-    read_vr_frames,
-    vr_to_sim,
-)
+from torchrl_demoaug.demos.oculus import import_oculus, load_shipped
+from torchrl_demoaug.demos.recordings import SHIPPED_DEMOS, SHIPPED_DIR
+from torchrl_demoaug.demos.vr_reader import read_vr_frames, vr_to_sim
 
 UNSEEN_DIR = Path(__file__).parent / "data" / "oculus_unseen"
 
@@ -252,8 +249,6 @@ def test_import_recording_says_why_attempts_fail_and_what_they_cover(tmp_path):
     """The importer's command on an unseen push: the cut, the share with its reasons, the coverage
     maps and the figure of kept and failed attempts."""
     import re
-    import subprocess
-    import sys
 
     script = Path(__file__).resolve().parents[1] / "scripts" / "import_recording.py"
     done = subprocess.run([sys.executable, str(script), str(UNSEEN_DIR / "test55.txt"), "task=push", "attempts=64",
@@ -273,3 +268,9 @@ def test_import_recording_says_why_attempts_fail_and_what_they_cover(tmp_path):
         hit, reached = (int(n) for n in re.search(r"in (\d+) of the (\d+)", line).groups())
         assert 0 < hit < reached <= 64
     assert (tmp_path / "test55_attempts.png").stat().st_size > 0 and (tmp_path / "test55_cut.png").stat().st_size > 0
+
+
+def test_import_recording_help_prints_its_usage():
+    script = Path(__file__).resolve().parents[1] / "scripts" / "import_recording.py"
+    shown = subprocess.run([sys.executable, str(script), "--help"], capture_output=True, text=True, check=False)
+    assert shown.returncode == 0 and "python scripts/import_recording.py my_recording.txt" in shown.stdout

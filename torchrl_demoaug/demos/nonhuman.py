@@ -21,7 +21,7 @@ from tensordict import TensorDict
 from torchrl_demoaug.demos.augment import stack_episodes
 from torchrl_demoaug.demos.convert import episode_to_demonstration
 from torchrl_demoaug.demos.format import Demonstration
-from torchrl_demoaug.demos.oculus import RECORDING_SCENES
+from torchrl_demoaug.demos.recordings import RECORDING_SCENES
 from torchrl_demoaug.envs.core import Observation, TaskSimulation
 from torchrl_demoaug.oracles import ScriptedPolicy
 from torchrl_demoaug.tasks import make_task

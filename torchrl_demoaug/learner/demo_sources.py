@@ -26,7 +26,8 @@ from torchrl_demoaug.demos import format as demo_format
 from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, load_demo_buffer, stack_episodes
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.nonhuman import agent_demonstration, oracle_demonstration
-from torchrl_demoaug.demos.oculus import SHIPPED_DEMOS, load_shipped
+from torchrl_demoaug.demos.oculus import load_shipped
+from torchrl_demoaug.demos.recordings import SHIPPED_DEMOS
 from torchrl_demoaug.demos.tracking import Tracking
 from torchrl_demoaug.envs.core import TaskSimulation
 
