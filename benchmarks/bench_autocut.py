@@ -26,7 +26,11 @@ from torchrl_demoaug.tasks import make_task
 UNSEEN_DIR = Path(__file__).resolve().parents[1] / "tests" / "data" / "oculus_unseen"
 # file -> task the motion shows (tests/data/oculus_unseen/README.md); None: of no task (refused).
 UNSEEN = {
+    "test53.txt": "push",  # from behind: the closed hand pushes the block ahead of it, 5 cm short of the goal
+    "test54.txt": "push",  # drag style, the hand rising 3 cm as it reaches the goal
     "test55.txt": "push",  # drag style: the closed fingers push the block along
+    "test73.txt": "push",  # from behind, 4.5 cm short
+    "test77.txt": "push",  # from behind, 4 cm short
     "test68.txt": "stack",
     "test76.txt": "push",  # of no task: the hand hovers, never closes, then tracking jumps 50 cm (refused)
 }

@@ -4,7 +4,7 @@
 # failed attempts drawn apart in a second figure).
 
 task: pick_and_place
-style: null                 # push only: pickup or drag (null: found from the recording)
+style: null                 # push only: pickup, drag or behind (null: found from the recording)
 cut: auto                   # auto, or authors (the cut of the shipped recording of this task and style)
 # Explicit values of the cut (file frame numbers; null: the chosen cut's). trim_end is the last frame used.
 trim_start: null

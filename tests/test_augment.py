@@ -506,3 +506,47 @@ def test_tracking_settings_are_checked_and_named():
                          ({"clearence": 0.07}, "unknown tracking option.s. clearence")]:
         with pytest.raises(ValueError, match=message):
             Tracking.from_config(bad)
+
+
+def test_a_push_from_behind_maps_the_pushed_block_and_keeps_the_hand_behind_it():
+    """The pushed point (hand plus offset) lands on the new start where the push starts and on the new goal
+    where it ends; the hand stays the recorded distance behind it, turned with the new push's direction."""
+    from pathlib import Path
+
+    from torchrl_demoaug.demos.behind import pushed_offsets
+    from torchrl_demoaug.demos.oculus import import_oculus
+
+    demo = import_oculus(Path(__file__).parent / "data" / "oculus_unseen" / "test77.txt", "push")
+    steps = demo.n_frames  # one step per frame: the segment frames are steps
+    starts = np.array([[[0.05, -0.1, 0.02]], [[-0.1, 0.1, 0.02]]])
+    goals = np.array([[[0.05, 0.1, 0.02]], [[0.1, 0.1, 0.02]]])  # pushed along +y, and along +x
+    path = rescale(demo, starts, goals, steps, gripper_delay=0)
+    offsets = pushed_offsets(demo)
+    start, end = demo.segments["push_start"], demo.segments["push_end"]
+    recorded_angle = np.arctan2(*(demo.goals[0, :2] - demo.object_starts[0, :2])[::-1])
+    for world in range(2):
+        span = goals[world, 0, :2] - starts[world, 0, :2]
+        turn = np.arctan2(span[1], span[0]) - recorded_angle
+        rotation = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]])
+        pushed = path[world, :, :2] + offsets @ rotation.T
+        np.testing.assert_allclose(pushed[start], starts[world, 0, :2], atol=1e-9)
+        np.testing.assert_allclose(pushed[end], goals[world, 0, :2], atol=1e-9)
+        behind = goals[world, 0, :2] - path[world, end, :2]
+        assert np.linalg.norm(behind) == pytest.approx(np.linalg.norm(offsets[end]))
+        assert np.dot(behind, span) > 0  # the hand ends behind the block, on the push's side
+
+
+def test_a_push_from_behind_augments():
+    """test77 at the paper presets' settings: 0.48 of 128 attempts kept (docs/BENCHMARKS.md); every one
+    of the authors' recordings refused before the push from behind."""
+    from pathlib import Path
+
+    from torchrl_demoaug.demos.noise import AUTHORS_NOISE
+    from torchrl_demoaug.demos.oculus import import_oculus
+
+    demo = import_oculus(Path(__file__).parent / "data" / "oculus_unseen" / "test77.txt", "push")
+    sim = TaskSimulation(make_task("push", redraw_solved_starts=True), num_worlds=64, seed=0, gripper_action_scale=0.3)
+    augmenter = DemoAugmenter(sim, demo, AUTHORS_NOISE, seed=0)
+    _, success = augmenter.run_batch()
+    sim.close()
+    assert success.mean() >= 0.24, f"{success.sum()} of {success.size} attempts succeeded"

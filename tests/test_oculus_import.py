@@ -274,3 +274,37 @@ def test_import_recording_help_prints_its_usage():
     script = Path(__file__).resolve().parents[1] / "scripts" / "import_recording.py"
     shown = subprocess.run([sys.executable, str(script), "--help"], capture_output=True, text=True, check=False)
     assert shown.returncode == 0 and "python scripts/import_recording.py my_recording.txt" in shown.stdout
+
+
+@pytest.mark.parametrize(("file_name", "short"), [("test53.txt", 0.050), ("test73.txt", 0.045), ("test77.txt", 0.040)])
+def test_a_push_from_behind_is_imported_with_where_the_push_starts_and_ends(file_name, short):
+    """The authors' pushes with the hand behind the block end 4-5 cm short of the goal: they were refused
+    ("the path never comes within 0.03 m of block 0's recorded goal"); now each is a push from behind, its
+    pushed point (the hand plus the offset, demos/behind.py) at the block's start and at the goal."""
+    from torchrl_demoaug.demos.behind import pushed_offsets
+
+    demo = import_oculus(UNSEEN_DIR / file_name, "push")
+    s = demo.source
+    assert s["cut"] == "auto" and s["style"] == "behind" and set(demo.segments) == {"push_start", "push_end"}
+    start, end = demo.segments["push_start"], demo.segments["push_end"]
+    assert 0 < start < end < demo.n_frames
+    pushed = demo.waypoints[:, :2] + pushed_offsets(demo)
+    np.testing.assert_allclose(pushed[start], demo.object_starts[0, :2], atol=1e-9)
+    np.testing.assert_allclose(pushed[end], demo.goals[0, :2], atol=1e-9)
+    assert np.linalg.norm(demo.goals[0, :2] - demo.waypoints[end, :2]) == pytest.approx(short, abs=0.005)
+    assert abs(demo.waypoints[start, 2] - demo.object_starts[0, 2]) < 1e-9  # pushed at the block's centre height
+    assert any(reason.startswith("style behind") for reason in auto_cut(UNSEEN_DIR / file_name,
+               read_vr_frames(UNSEEN_DIR / file_name), "push").reasons)
+
+
+def test_a_drag_is_judged_in_x_y_at_the_goal():
+    """test54 drags the block to the goal and rises 3 cm while it gets there: the hand's height over the
+    goal does not move a block that slides on the table (it was refused, closest 0.030 m in x, y, z)."""
+    demo = import_oculus(UNSEEN_DIR / "test54.txt", "push")
+    assert demo.source["style"] == "drag" and demo.segments == {}
+
+
+def test_a_push_from_behind_refuses_what_is_no_push(tmp_path):
+    lines = (UNSEEN_DIR / "test77.txt").read_text().splitlines()[:400]  # stopped half way to the goal
+    with pytest.raises(DemoFormatError, match=r"half\.txt: not a push recording.*block 0 never reaches its goal"):
+        import_oculus(write(tmp_path, lines, "half.txt"), "push", "behind")

@@ -18,6 +18,7 @@ import numpy as np
 import torch
 from tensordict import TensorDict
 
+from torchrl_demoaug.demos.behind import pushed_offsets, pushes_from_behind, turned
 from torchrl_demoaug.demos.buffer import load_demo_buffer, save_demo_buffer
 from torchrl_demoaug.demos.convert import episode_to_demonstration
 from torchrl_demoaug.demos.failures import FailureReport, failure_reasons
@@ -201,13 +202,25 @@ def rescale(
     step t is the recorded width of step ``t - gripper_delay`` (never rescaled).
     ``clearance`` > 0 bends stack's drag around the top block (``detour``; 0, the paper's: straight);
     ``contact_radius`` > 0 keeps the hand's path near a block as recorded (``keep_contact``).
+    A push from behind (demos/behind.py) maps the pushed block's path, the hand behind it.
     """
     a, b = axis_maps(demo, object_starts, goals, max_scale)
     frames = _frames_for_steps(demo.n_frames, n_steps)
     block, rescaled = _segment_plan(demo, frames)
     recorded = demo.waypoints[frames, :3]  # [S, 3]
-    mapped = a[:, block] * recorded + b[:, block]  # [N, S, 3]
-    mapped = keep_contact(demo, frames, block, rescaled, mapped, object_starts, goals, contact_radius)
+    if pushes_from_behind(demo):
+        # The pushed block's path is what maps onto the new start and goal; the hand stays behind it,
+        # the recorded offset turned with the push (demos/behind.py). Nothing is near the block but the
+        # hand's offset, so the contact radius has nothing to keep.
+        offsets = pushed_offsets(demo)[frames]  # [S, 2]
+        pushed = recorded.copy()
+        pushed[:, :2] += offsets
+        mapped = a[:, block] * pushed + b[:, block]
+        recorded_span = demo.goals[0, :2] - demo.object_starts[0, :2]
+        mapped[..., :2] -= turned(offsets, recorded_span, goals[:, 0, :2] - object_starts[:, 0, :2])
+    else:
+        mapped = a[:, block] * recorded + b[:, block]  # [N, S, 3]
+        mapped = keep_contact(demo, frames, block, rescaled, mapped, object_starts, goals, contact_radius)
     position = detour(demo, frames, np.where(rescaled, mapped, recorded), object_starts, clearance)
     width_frames = frames[np.maximum(np.arange(n_steps) - gripper_delay, 0)]
     width = np.broadcast_to(demo.waypoints[width_frames, 3], (len(a), n_steps))

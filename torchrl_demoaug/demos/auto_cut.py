@@ -2,9 +2,9 @@
 
 ``auto_cut`` reads the recording against the task's recorded scene
 (``RECORDING_SCENES``): it finds the first contact with block 0 (a grasp,
-or a drag's contact), which sets the z offset and the trim start, then the
+a drag's contact, or where a push from behind starts), which sets the z offset and the trim start, then the
 task's own events after it (``_push_pickup``, ``_push_drag``,
-``_pick_and_place``, ``_stack``), which set the segments and when the task
+``_push_behind``, ``_pick_and_place``, ``_stack``), which set the segments and when the task
 is done, and last the trim end. Each event finder is a function of its own;
 each refusal names the file and what the recording lacks. See docs/DEMOS.md,
 "The automatic cut".
@@ -64,6 +64,15 @@ END_HOLD_FRAMES = 30
 DRAG_HEIGHT_ABOVE_CENTRE = 0.01
 # A z offset larger than this is no headset drift: the "grasp" is not at the block.
 MAX_Z_OFFSET = 0.05
+# A push from behind (demos/behind.py): the hand pushes the block ahead of it at the block's height, the
+# frames within PUSH_HEIGHT_BAND of the hand's lowest (the recordings' 1 cm rounding and a hand that
+# rises a little while it pushes), and ends short of the goal by the block's half width and a finger's
+# thickness (4-5 cm in the authors' test53, test73, test75, test77); up to BEHIND_REACH is still a push.
+# Where the push starts, the hand must be behind the block's recorded start as it is behind the goal at
+# the end, to BEHIND_CONTACT_TOLERANCE: the block is 4 cm wide and turns while it is pushed (test77: 3.2 cm).
+PUSH_HEIGHT_BAND = 0.02
+BEHIND_REACH = 0.08
+BEHIND_CONTACT_TOLERANCE = 0.04
 
 
 @dataclass
@@ -228,6 +237,54 @@ def _trim_end(position: np.ndarray, done: int, latest_end: int, last_marker: int
     return max(trim_end, done, last_marker + 1), rest
 
 
+def _low_path_end(frames: _Frames) -> tuple[np.ndarray, int, np.ndarray]:
+    """The frames of the hand's low path, the one of them nearest the goal (x, y) and how far short of the
+    goal the hand is there (the vector to the goal, x, y)."""
+    low = np.flatnonzero(frames.hand[:, 2] <= frames.hand[:, 2].min() + PUSH_HEIGHT_BAND)
+    to_goal = np.linalg.norm(frames.hand[low, :2] - frames.goals[0, :2], axis=1)
+    end = int(low[np.flatnonzero(to_goal <= to_goal.min() + 0.01)[0]])
+    return low, end, frames.goals[0, :2] - frames.hand[end, :2]
+
+
+def _push_from_behind(frames: _Frames) -> tuple[int, int, float]:
+    """A push from behind: the frames the push starts and ends (``push_start``, ``push_end``) and how far
+    short of the goal (x, y) the hand ends. The end is where the hand's low path comes closest to the
+    goal; the start, the low frame before it where the hand is behind the block's start as it is behind
+    the goal at the end."""
+    low, end, short = _low_path_end(frames)
+    if np.linalg.norm(short) > BEHIND_REACH:
+        raise frames.refuse(
+            f"block 0 never reaches its goal: the hand's low path (within {PUSH_HEIGHT_BAND} m of its lowest) "
+            f"comes no nearer than {np.linalg.norm(short):.3f} m (x, y) to the recorded goal {_fmt(frames.goals[0])} "
+            f"(frame {end}), farther than a push from behind leaves it ({BEHIND_REACH} m)"
+        )
+    before = low[low <= end]
+    misfit = np.linalg.norm(frames.hand[before, :2] + short - frames.starts[0, :2], axis=1)
+    if misfit.min() > BEHIND_CONTACT_TOLERANCE:
+        raise frames.refuse(
+            f"no push of block 0: the hand ends {_fmt(short)} m short of the goal, but before that it is never "
+            f"as far behind the block's recorded start {_fmt(frames.starts[0])} (closest {misfit.min():.3f} m "
+            f"off, more than {BEHIND_CONTACT_TOLERANCE} m)"
+        )
+    return int(before[np.argmin(misfit)]), end, float(np.linalg.norm(short))
+
+
+def _push_style(frames: _Frames, width: np.ndarray) -> tuple[str, str]:
+    """A push recording's style and why: ``pickup`` (the fingers open and close on the block), ``drag`` (never
+    open, the hand's low path reaches the goal) or ``behind`` (the hand pushes the block ahead of it)."""
+    if (width > HALF_OPEN).any():
+        if (frames.xy_distance(frames.closing, 0) <= GRASP_XY_TOLERANCE).any():
+            return "pickup", f"style pickup: the gripper opens (width reaches {HALF_OPEN} m)"
+        return "behind", (f"style behind: the gripper opens but never closes within {GRASP_XY_TOLERANCE} m (x, y) "
+                          f"of the block: the hand pushes it")
+    short = float(np.linalg.norm(_low_path_end(frames)[2]))
+    # Ending farther short than a push leaves it: no push from behind either; the drag's checks say what is missing.
+    if short <= GRASP_XY_TOLERANCE or short > BEHIND_REACH:
+        return "drag", f"style drag: the gripper never opens (width stays below {HALF_OPEN} m)"
+    return "behind", (f"style behind: the gripper never opens and its low path ends {short:.3f} m short of the goal: "
+                      f"the hand pushes the block ahead of it")
+
+
 # -- each task's events after the first contact ----------------------------------------
 
 
@@ -259,6 +316,14 @@ def _push_drag(frames: _Frames, position: np.ndarray, contact: int) -> _TaskEven
     """Push, dragged: block 0 slid by the closed fingers from the contact to the goal."""
     done = _arrival(frames, position, 0, contact, frames.last, "after the contact")
     return _TaskEvents(done, frames.last, {}, {"at_goal_0": done}, [_at_goal_reason(frames, done)])
+
+
+def _push_behind(frames: _Frames, position: np.ndarray, contact: int) -> _TaskEvents:
+    """Push from behind: block 0 pushed ahead of the hand from ``push_start`` (``contact``) to the goal."""
+    _, end, short = _push_from_behind(frames)
+    reason = (f"block 0 at its goal from frame {end}: the hand's low path ends {short:.3f} m (x, y) short of "
+              f"{_fmt(frames.goals[0])}, behind the block")
+    return _TaskEvents(end, frames.last, {"push_start": contact, "push_end": end}, {"at_goal_0": end}, [reason])
 
 
 def _pick_and_place(frames: _Frames, position: np.ndarray, grasp: int) -> _TaskEvents:
@@ -324,14 +389,20 @@ def auto_cut(path: str | os.PathLike, rows: np.ndarray, task: str, style: str | 
     reasons: list[str] = []
 
     if task == "push" and style is None:
-        style = "pickup" if (width > HALF_OPEN).any() else "drag"
-        reasons.append(
-            f"style {style}: the gripper {'opens' if style == 'pickup' else 'never opens'} "
-            f"(width {'reaches' if style == 'pickup' else 'stays below'} {HALF_OPEN} m)"
-        )
+        style, why = _push_style(frames, width)
+        reasons.append(why)
 
     # 1. The first contact with block 0 and the z offset.
-    if style == "drag":
+    if style == "behind":
+        contact, _, _ = _push_from_behind(frames)
+        contact_z = hand[contact, 2]
+        z_offset = starts[0, 2] - contact_z
+        events = {"contact": contact}
+        reasons.append(
+            f"push from frame {contact}: the hand behind the block's start as it is behind the goal at the end, "
+            f"at z {contact_z:.3f} m; z offset {z_offset:+.3f} m pushes at the block's centre height {starts[0, 2]:.3f} m"
+        )
+    elif style == "drag":
         contact, contact_z = _drag_contact(frames)
         z_offset = starts[0, 2] + DRAG_HEIGHT_ABOVE_CENTRE - contact_z
         events = {"contact": contact}
@@ -352,7 +423,7 @@ def auto_cut(path: str | os.PathLike, rows: np.ndarray, task: str, style: str | 
     z_offset = round(float(z_offset), 3)
     if abs(z_offset) > MAX_Z_OFFSET:
         raise frames.refuse(
-            f"the {'contact' if style == 'drag' else 'grasp'} at frame {contact} is at z {contact_z:.3f} m, "
+            f"the {'grasp' if 'grasp_0' in events else 'contact'} at frame {contact} is at z {contact_z:.3f} m, "
             f"{abs(z_offset):.3f} m from the block's height (more than {MAX_Z_OFFSET} m: not at the block)"
         )
     position = hand + [0.0, 0.0, z_offset]
@@ -361,7 +432,7 @@ def auto_cut(path: str | os.PathLike, rows: np.ndarray, task: str, style: str | 
     trim_start, distance = _trim_start(position, contact, starts[0])
     reasons.append(
         f"trim start {trim_start}: the hand is {distance:.3f} m from block 0 and stays within "
-        f"{APPROACH_RADIUS} m of it until the {'contact' if style == 'drag' else 'grasp'} "
+        f"{APPROACH_RADIUS} m of it until the {'grasp' if 'grasp_0' in events else 'contact'} "
         f"(speed there {_speed(position, trim_start):.2f} cm/frame"
         + (", the recording's first frame" if trim_start == 0 else "")
         + ")"
@@ -369,7 +440,7 @@ def auto_cut(path: str | os.PathLike, rows: np.ndarray, task: str, style: str | 
 
     # 3. The task's events after the first contact, the segments and when it is done.
     if task == "push":
-        after_contact = _push_pickup if style == "pickup" else _push_drag
+        after_contact = {"pickup": _push_pickup, "behind": _push_behind}.get(style, _push_drag)
     else:
         after_contact = _pick_and_place if task == "pick_and_place" else _stack
     done, latest_end, segment_frames, task_events, task_reasons = after_contact(frames, position, contact)

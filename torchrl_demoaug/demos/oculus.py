@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from torchrl_demoaug.demos.auto_cut import AutoCut, auto_cut
+from torchrl_demoaug.demos.behind import pushed_offsets, pushes_from_behind
 from torchrl_demoaug.demos.format import DemoFormatError, Demonstration
 from torchrl_demoaug.demos.recordings import RECORDING_SCENES, SHIPPED_DEMOS, find_recording, shipped_for
 from torchrl_demoaug.demos.vr_reader import MAX_FINGER, read_vr_frames, vr_to_sim
@@ -33,15 +34,26 @@ SCENE_TOLERANCE = 0.03
 
 
 def _check_scene(path: Path, demo: Demonstration) -> None:
-    """Refuse a recording that never visits its blocks' starts (gripper closed) and goals: another task's file."""
+    """Refuse a recording that never visits its blocks' starts (gripper closed) and goals: another task's file.
+
+    What visits them is the block's carrier: the hand, or for a push from behind the point ahead of the
+    hand where the block is (demos/behind.py), whatever the fingers do. A pushed block slides on the table,
+    so for push only x, y count: the hand's height over the goal does not move the block."""
     # One block per segment: stack's "switch" splits the path between its two blocks.
     bounds = [0, demo.segments["switch"], demo.n_frames] if len(demo.goals) == 2 else [0, demo.n_frames]
+    axes = 2 if demo.task == "push" else 3
+    behind = pushes_from_behind(demo)
+    carrier = demo.waypoints[:, :3].copy()
+    if behind:
+        carrier[:, :2] += pushed_offsets(demo)
     for k, (first, last) in enumerate(itertools.pairwise(bounds)):
         part = demo.waypoints[first:last]
-        closed = part[part[:, 3] < MAX_GRIPPER_WIDTH / 2, :3]
-        to_start = np.linalg.norm(closed - demo.object_starts[k], axis=1).min() if len(closed) else math.inf
-        to_goal = np.linalg.norm(part[:, :3] - demo.goals[k], axis=1).min()
-        for what, distance in (("start (with the gripper closed)", to_start), ("goal", to_goal)):
+        carried = carrier[first:last, :axes]
+        held = carried if behind else carried[part[:, 3] < MAX_GRIPPER_WIDTH / 2]
+        to_start = np.linalg.norm(held - demo.object_starts[k, :axes], axis=1).min() if len(held) else math.inf
+        to_goal = np.linalg.norm(carried - demo.goals[k, :axes], axis=1).min()
+        start = "start" if behind else "start (with the gripper closed)"
+        for what, distance in ((start, to_start), ("goal", to_goal)):
             if distance > SCENE_TOLERANCE:
                 raise DemoFormatError(
                     path,
@@ -65,7 +77,9 @@ def import_oculus(
 
     ``cut``: where the values of the cut (trim start, trim end, z offset,
     segment frames) come from. "authors": the shipped recording of the same
-    task and ``style`` (push: "pickup" or "drag"), as the authors cut it.
+    task and ``style`` (push: "pickup" or "drag"), as the authors cut it;
+    ``style`` "behind" (push, the hand pushing the block ahead of it) has no
+    shipped recording and is cut automatically.
     "auto": found from this recording and the task's recorded scene
     (``auto_cut``; raises DemoFormatError naming what the recording lacks).
     None (default): "authors" for one of the four shipped files imported as
@@ -91,7 +105,7 @@ def import_oculus(
     elif cut == "auto":
         if task not in RECORDING_SCENES:
             raise ValueError(f"no recording scene for task {task!r}; known: {', '.join(RECORDING_SCENES)}")
-        if style is not None and task == "push" and style not in ("pickup", "drag"):
+        if style is not None and task == "push" and style not in ("pickup", "drag", "behind"):
             find_recording(task, style)  # raises: unknown style
         chosen = auto_cut(path, rows, task, style)
         style = chosen.style
