@@ -144,3 +144,71 @@ def test_the_targets_move_once_per_cycle_by_default_or_every_n_updates():
     assert [i for i in range(3 * cycle) if moves_targets(i, cycle)] == [39, 79, 119]  # after each cycle's last
     assert [i for i in range(12) if moves_targets(i, 4)] == [3, 7, 11]
     assert all(moves_targets(i, 1) for i in range(5))
+
+
+@pytest.mark.parametrize("target_bias", [5.0, -3.0, -100.0])
+def test_the_critic_target_is_the_clipped_one_step_return_of_the_target_networks(target_bias):
+    """y = clamp(r + gamma * (1 - terminated) * Q'(s', pi'(s')), -1/(1-gamma), 0), by the target networks:
+    after one update the online networks have moved and the targets have not. The target critic's output is
+    shifted so that the clip's top (bias 5: every backed-up y clipped to 0), its inside (-3) and its floor (-100)
+    each hold."""
+    cfg, agent, loss, optimizer = _learner("ddpg")
+    gamma = cfg.algo.gamma
+    _one_update(agent, loss, optimizer, 0, 1)  # the online networks move away from the targets
+    loss.target_value_network_params["module", "net", "6", "bias"].data.fill_(target_bias)
+    batch = agent.normalizer(_buffer(batch_size=64).sample())
+    batch["next", "terminated"][:5] = True  # a terminated row backs up nothing
+    with torch.no_grad():
+        following = batch["next"].select("observation_norm", "goal_norm").clone()
+        with loss.target_actor_network_params.to_module(loss.actor_network):
+            following = loss.actor_network(following)
+        with loss.target_value_network_params.to_module(loss.value_network):
+            next_q = loss.value_network(following)["state_action_value"]
+        reward, terminated = batch["next", "reward"], batch["next", "terminated"].float()
+        expected = (reward + gamma * (1 - terminated) * next_q).clamp(-1 / (1 - gamma), 0.0)
+    _, metadata = loss.loss_value(batch)
+    torch.testing.assert_close(metadata["target_value"].reshape(-1), expected.reshape(-1))
+    backed_up = expected[5:]  # the rows that did not terminate
+    assert {5.0: (backed_up == 0).all(), -100.0: (backed_up == -1 / (1 - gamma)).all(),
+            -3.0: ((backed_up < 0) & (backed_up > -1 / (1 - gamma))).all()}[target_bias]
+
+
+def test_the_actor_loss_is_minus_q_plus_the_action_penalty_plus_the_cloning_term():
+    """loss_actor = -mean Q(s, pi(s)) + action_l2 * mean(pi(s)^2) + bc_weight * cloning, with Q by the online
+    critic (its parameters detached), over the batch's rows; cloning over its demo rows only."""
+    _, agent, loss, _ = _learner("ddpg", "algo.bc_q_filter=false")
+    loss.bc_weight, loss.action_l2 = 3.0, 0.5
+    batch = agent.normalizer(_buffer(demo_share=0.5, batch_size=128).sample())
+    demo = batch["from_demo"].reshape(-1)
+    with torch.no_grad():
+        acted = agent.actor(batch.select("observation_norm", "goal_norm").clone())
+        q = agent.critic(acted.clone())["state_action_value"].squeeze(-1)
+        action = acted["action"]
+        cloning = (action[demo] - batch["action"][demo]).pow(2).sum(-1).mean()
+        expected = -q.mean() + 0.5 * action.pow(2).mean() + 3.0 * cloning
+    value, metadata = loss.loss_actor(batch)
+    torch.testing.assert_close(value, expected)
+    torch.testing.assert_close(metadata["action_l2"], action.pow(2).mean())
+    value.backward()
+    assert all(p.grad is None or not p.grad.any() for p in agent.critic.parameters())  # the critic stays put
+
+
+def test_a_half_life_of_one_env_step_halves_the_weight_every_step():
+    assert cloning_weight(100.0, 1, 1) == pytest.approx(50.0)
+    assert cloning_weight(100.0, 0.5, 1) == pytest.approx(25.0)
+    with pytest.raises(ValueError, match="got -1"):
+        cloning_weight(100.0, -1, 0)
+
+
+def test_an_update_steps_the_critic_alone_when_the_actor_waits():
+    from torchrl_demoaug.learner.loss import update
+
+    _, agent, loss, optimizer = _learner("td3")
+    batch = agent.normalizer(_buffer(batch_size=64).sample())
+    actor, critic = _snapshot(loss.actor_network_params), _snapshot(loss.qvalue_network_params)
+    losses = update(loss, optimizer, batch, update_actor=False)
+    assert not _changed(actor, loss.actor_network_params) and _changed(critic, loss.qvalue_network_params)
+    assert "loss_qvalue" in losses and "loss_actor" not in losses
+    assert not losses["loss_qvalue"].requires_grad  # detached: the caller keeps no graph alive
+    update(loss, optimizer, batch, update_actor=True)
+    assert _changed(actor, loss.actor_network_params)
