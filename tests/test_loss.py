@@ -210,5 +210,6 @@ def test_an_update_steps_the_critic_alone_when_the_actor_waits():
     assert not _changed(actor, loss.actor_network_params) and _changed(critic, loss.qvalue_network_params)
     assert "loss_qvalue" in losses and "loss_actor" not in losses
     assert not losses["loss_qvalue"].requires_grad  # detached: the caller keeps no graph alive
-    update(loss, optimizer, batch, update_actor=True)
+    update(loss, optimizer, batch)  # by default an update moves the actor too ...
     assert _changed(actor, loss.actor_network_params)
+    assert all(updates_actor(i) for i in range(3))  # ... and every update moves it (no policy delay)
