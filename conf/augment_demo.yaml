@@ -6,6 +6,7 @@ task: pick_and_place
 # The training env's options (conf/env): a buffer is only valid for runs with the same gripper scale.
 gripper_action_scale: 0.3
 redraw_solved_starts: true
+clock: false                # true for a run with env.clock=true: its observations end with the episode clock
 demo:
   # A shipped recording (push_pickup, push_drag, pick_and_place, stack), a path to
   # a demonstration file (.jsonl, docs/DEMOS.md), or a path to a VR recording

@@ -124,7 +124,7 @@ def main(cfg: DictConfig) -> None:
     demo = load_demo(cfg)
     noise = NoiseRanges.from_config(cfg.noise)
     task = make_task(cfg.task, redraw_solved_starts=cfg.redraw_solved_starts)
-    sim = TaskSimulation(task, cfg.num_worlds, cfg.seed, cfg.num_threads, cfg.gripper_action_scale)
+    sim = TaskSimulation(task, cfg.num_worlds, cfg.seed, cfg.num_threads, cfg.gripper_action_scale, clock=cfg.clock)
     augmenter = DemoAugmenter(sim, demo, noise, seed=cfg.seed, tracking=Tracking.from_config(cfg.tracking))
     print(f"demo: {demo.source.get('file', demo.source.get('kind'))} ({demo.n_frames} waypoints), task {cfg.task}")
 

@@ -11,3 +11,6 @@ randomization: none
 # The physics engine: mujoco (C MuJoCo, the results' engine) or warp (MuJoCo Warp, on `device`; needs
 # pip install -e '.[warp]'; docs/ENVIRONMENTS.md, "Physics backends").
 backend: mujoco
+# true: the observation ends with the share of the episode elapsed (t / T), so that a policy can
+# follow a time-indexed path such as an augmented demonstration's (docs/ENVIRONMENTS.md).
+clock: false

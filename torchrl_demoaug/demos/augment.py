@@ -418,6 +418,7 @@ class DemoAugmenter:
             "task": self.sim.task.name,
             "gripper_action_scale": self.sim.robot.gripper_action_scale,
             "redraw_solved_starts": self.sim.task.redraw_solved_starts,
+            "clock": self.sim.clock,
             "demo_source": self.demo.source,
             "noise": self.noise.as_dict(),
             "tracking": self.follower.tracking.as_dict(),

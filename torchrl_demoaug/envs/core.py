@@ -18,6 +18,7 @@ from torchrl_demoaug.envs.layout import (
     obs_dim,
     pack_block,
     pack_observation,
+    with_clock,
 )
 from torchrl_demoaug.robot import ACTION_DIM, EE_SITE, Panda
 from torchrl_demoaug.sim import build_model, make_worlds
@@ -73,7 +74,8 @@ class TaskSimulation:
     of ranges or a ``Randomization``; sim/randomization.py) randomises physics, action latency
     and sensing per world and episode; ``"none"`` (the default) changes nothing. ``backend`` steps the
     worlds with C MuJoCo (``"mujoco"``) or MuJoCo Warp (``"warp"``, on the Warp device ``physics_device``;
-    sim/warp_worlds.py).
+    sim/warp_worlds.py). ``clock`` appends the share of the episode elapsed to the observation
+    (envs/layout.py ``with_clock``).
     """
 
     def __init__(
@@ -86,8 +88,10 @@ class TaskSimulation:
         randomization: Randomization | str | None = "none",
         backend: str = "mujoco",
         physics_device: str = "cpu",
+        clock: bool = False,
     ):
         self.task = task
+        self.clock = clock
         self.backend = backend
         self.randomization = Randomization.from_config(randomization)
         # Decided once: step and observe are the hot path, and the flags are derived from every range.
@@ -112,7 +116,7 @@ class TaskSimulation:
         self._block_qpos = as_index(self.obj_qpos_adr[:, None] + np.arange(7))
         self._block_qvel = as_index(self.obj_dof_adr[:, None] + np.arange(6))
         self.target_mocap_ids = np.array([model.body(f"{t.name}_target/marker").mocapid[0] for t in task.targets])
-        self.obs_dim = obs_dim(len(task.objects))
+        self.obs_dim = obs_dim(len(task.objects), clock)
         self.goal_dim = task.goal_dim
         self.action_dim = ACTION_DIM
         self.goals = np.zeros((num_worlds, len(task.targets), 3))
@@ -347,6 +351,8 @@ class TaskSimulation:
         observation = pack_observation(
             w.site_pos, robot.ee_velocity(w.site_jac, w.qvel), robot.gripper_width(w.qpos), blocks
         )
+        if self.clock:
+            observation = with_clock(observation, self.elapsed_steps, self.task.max_episode_steps)
         achieved = (w.site_pos if self.task.achieved_is_end_effector else positions.reshape(self.num_worlds, -1)).astype(
             np.float32
         )

@@ -5,7 +5,10 @@
 - the robot part: end-effector position (3), end-effector velocity (3),
   gripper width (1);
 - then, per block k, ``OBJECT_OBS_DIM`` entries: position (3), Euler angles
-  xyz (3), linear velocity (3), angular velocity (3, world frame).
+  xyz (3), linear velocity (3), angular velocity (3, world frame);
+- with the episode clock (``env.clock``), last: the share of the episode elapsed, ``t / T``
+  (``with_clock``), which a policy needs to follow a time-indexed path such as an augmented
+  demonstration's.
 
 The sim (``TaskSimulation.observe``) and the hardware env assemble it with
 ``pack_observation`` / ``pack_block``; readers take fields with the slices
@@ -33,9 +36,12 @@ BLOCK_ANGULAR_VELOCITY = slice(9, 12)
 OBJECT_OBS_DIM = 12
 
 
-def obs_dim(n_objects: int) -> int:
-    """Length of the observation of a task with ``n_objects`` blocks."""
-    return ROBOT_OBS_DIM + OBJECT_OBS_DIM * n_objects
+CLOCK_DIM = 1
+
+
+def obs_dim(n_objects: int, clock: bool = False) -> int:
+    """Length of the observation of a task with ``n_objects`` blocks (and the episode clock)."""
+    return ROBOT_OBS_DIM + OBJECT_OBS_DIM * n_objects + (CLOCK_DIM if clock else 0)
 
 
 def block_entries(k: int) -> slice:
@@ -107,3 +113,10 @@ def pack_observation(ee_position, ee_velocity, gripper_width, blocks) -> np.ndar
     # The blocks' entries follow the robot part back to back (block_entries), so they go in as one.
     observation[..., ROBOT_OBS_DIM:] = blocks.reshape(*batch, n_objects * OBJECT_OBS_DIM)
     return observation.astype(np.float32)
+
+
+def with_clock(observation, elapsed_steps, episode_steps: int) -> np.ndarray:
+    """``observation [..., D]`` with the episode clock appended: ``[..., D + 1]`` (float32), the last
+    entry ``elapsed_steps / episode_steps`` (``elapsed_steps [...]``: 0 at the reset, 1 after the last step)."""
+    clock = (np.asarray(elapsed_steps, dtype=np.float64) / episode_steps)[..., None]
+    return np.concatenate([np.asarray(observation), clock], axis=-1).astype(np.float32)

@@ -3,7 +3,7 @@
 ``PandaEnv(task, num_worlds=N)`` steps N MuJoCo worlds per call; its
 tensordicts have batch size ``[N]``. Keys:
 
-- ``observation`` [N, obs_dim], ``achieved_goal`` / ``desired_goal`` [N, goal_dim] (float32)
+- ``observation`` [N, obs_dim] (the episode clock last with ``clock=True``), ``achieved_goal`` / ``desired_goal`` [N, goal_dim] (float32)
 - ``is_success`` [N, 1] (bool): every block within its threshold, at every step
 - ``unstable`` [N, 1] (bool): the world's physics blew up in this step; it was reset
   and the step is truncated (such transitions should not be learned from)
@@ -46,6 +46,7 @@ class PandaEnv(EnvBase):
         randomization="none",
         backend: str = "mujoco",
         physics_device: str | torch.device | None = None,
+        clock: bool = False,
     ):
         task = make_task(task) if isinstance(task, str) else task
         # MuJoCo Warp steps on the env's device unless told otherwise; C MuJoCo always on the CPU.
@@ -59,6 +60,7 @@ class PandaEnv(EnvBase):
             randomization=randomization,
             backend=backend,
             physics_device=str(physics_device),
+            clock=clock,
         )
         super().__init__(batch_size=torch.Size([num_worlds]), device=device)
         self.task = task

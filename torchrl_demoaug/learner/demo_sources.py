@@ -113,6 +113,12 @@ def initial_demo_episodes(cfg, env_cfg, make_sim: MakeSimulation, seed: int) -> 
                 f"{run_scale:g}: its actions would mean something else here; make it again with "
                 f"scripts/augment_demo.py gripper_action_scale={run_scale:g}"
             )
+        buffer_clock, run_clock = meta.get("clock", False), env_cfg.get("clock", False)
+        if buffer_clock != run_clock:
+            raise ValueError(
+                f"demo buffer {cfg.buffer} was made with clock={buffer_clock}, this run's env.clock is {run_clock}: "
+                f"its observations have another width; make it again with scripts/augment_demo.py clock={run_clock}"
+            )
         differs = tracking_differences(buffer_tracking(meta), tracking_of(cfg))
         if differs:
             raise ValueError(

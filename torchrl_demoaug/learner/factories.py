@@ -103,6 +103,8 @@ def validate(cfg: DictConfig) -> None:
         raise ValueError(f"buffer.normalizer_goals={cfg.buffer.normalizer_goals!r}: use {' or '.join(NORMALIZER_GOALS)}")
     if cfg.collector.backend not in ("direct", "process", "ray"):
         raise ValueError(f"collector.backend={cfg.collector.backend!r}: use direct, process or ray")
+    if not isinstance(cfg.env.get("clock", False), bool):
+        raise ValueError(f"env.clock={cfg.env.clock!r} must be true or false")
     randomization_of(cfg)  # an unknown preset or a bad range fails here, naming it
     check_backend(backend_of(cfg))
     if cfg.scale.num_worlds < 1 or cfg.scale.cycles_per_epoch < 1:
@@ -128,6 +130,12 @@ def backend_of(cfg: DictConfig) -> str:
     return cfg.env.get("backend", "mujoco")
 
 
+def clock_of(cfg: DictConfig) -> bool:
+    """``cfg.env.clock``: whether the observation ends with the episode clock; configs from before the
+    option had none."""
+    return bool(cfg.env.get("clock", False))
+
+
 def make_simulation(cfg: DictConfig, num_worlds: int, seed: int, randomization=None) -> TaskSimulation:
     """The task's simulation as conf/env sets it up: demo generation uses the training env's own
     actions, and its nominal physics unless ``randomization`` is given."""
@@ -139,6 +147,7 @@ def make_simulation(cfg: DictConfig, num_worlds: int, seed: int, randomization=N
         randomization=randomization if randomization is not None else "none",
         backend=backend_of(cfg),
         physics_device=str(cfg.device),
+        clock=clock_of(cfg),
     )
 
 
@@ -160,6 +169,7 @@ def make_panda_env(cfg: DictConfig, num_worlds: int, seed: int, randomization=No
         randomization=randomization if randomization is not None else randomization_of(cfg),
         backend=backend_of(cfg),
         physics_device=str(cfg.device),
+        clock=clock_of(cfg),
     )
 
 
