@@ -27,6 +27,7 @@ tags:
 env:
   control_period: 0.04
   gripper_action_scale: null        # what a unit gripper action does, x 0.2 m; null: the trained run's
+  clock: null                       # the observation ends with the episode clock (env.clock); null: the trained run's
                                     # (policy.path a run directory), else 1 (panda-gym)
   base_in_world: [-0.6, 0.0, 0.0]   # robot base origin in the sim world frame (table top z = 0)
   start_ee_position: null           # world frame; null: the sim's start pose

@@ -36,6 +36,7 @@ from torchrl_demoaug.hardware.policy_loading import load_policy
 from torchrl_demoaug.hardware.recording import EpisodeRecorder
 from torchrl_demoaug.hardware.rig import (
     Rig,
+    episode_clock,
     gripper_action_scale,
     make_hardware_env,
     open_franky_sim_twin,
@@ -109,6 +110,7 @@ def make_env(
     config = HardwareEnvConfig(
         control_period=cfg.env.control_period,
         gripper_action_scale=gripper_action_scale(cfg.policy.path, cfg.env.gripper_action_scale),
+        clock=episode_clock(cfg.policy.path, cfg.env.clock),
         max_episode_steps=max_steps,
         base_in_world=tuple(cfg.env.base_in_world),
         start_ee_position=None if cfg.env.start_ee_position is None else tuple(cfg.env.start_ee_position),

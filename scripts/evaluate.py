@@ -50,7 +50,7 @@ from omegaconf import OmegaConf
 from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.learner.checkpoint import load_run_policy
 from torchrl_demoaug.learner.evaluation import EVALUATION_FILE, evaluate_blocks, record_video, save_transfer
-from torchrl_demoaug.learner.factories import make_panda_env
+from torchrl_demoaug.learner.factories import clock_of, make_panda_env
 
 
 @one_line_errors
@@ -154,14 +154,15 @@ def transfer(args, policy, cfg, epoch: int, own: float, task) -> None:
     if "panda-gym" in args.sim:
         from torchrl_demoaug.envs.panda_gym_transfer import PANDA_GYM_IDS, panda_gym_success
 
-        result["panda_gym"] = panda_gym_success(policy, task, args.episodes, args.seed, scale)
+        result["panda_gym"] = panda_gym_success(policy, task, args.episodes, args.seed, scale, clock_of(cfg))
         rows.append((f"panda-gym {PANDA_GYM_IDS[task.name]} (PyBullet)", f"{result['panda_gym']:.3f}", ""))
     for sim, capped_steps in (("twin", "shortened"), ("twin-stretched", "stretched")):
         if sim not in args.sim:
             continue
         from torchrl_demoaug.hardware.twin_transfer import twin_success
 
-        twin = twin_success(policy, task, args.episodes, args.seed, scale, args.twin_max_frames_unseen, capped_steps)
+        twin = twin_success(policy, task, args.episodes, args.seed, scale, args.twin_max_frames_unseen, capped_steps,
+                            clock_of(cfg))
         result[sim.replace("-", "_")] = twin.physics
         rows.append((f"the hardware's MuJoCo twin (wrist camera + tags, 0.25 m/s cap, {capped_steps} steps)",
                      f"{twin.physics:.3f} by its physics", f"{twin.perceived:.3f}"))

@@ -317,6 +317,28 @@ def test_buffer_round_trip_is_memory_mapped_and_atomic(tmp_path, generated):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["buffer"]  # no staging or retired directory left
 
 
+def test_demo_episodes_made_with_the_clock_carry_it_and_a_buffer_without_it_is_refused(tmp_path):
+    from omegaconf import OmegaConf
+
+    from torchrl_demoaug.learner.demo_sources import initial_demo_episodes
+
+    sim = TaskSimulation(make_task("pick_and_place"), num_worlds=4, seed=0, clock=True)
+    augmenter = DemoAugmenter(sim, load_shipped("pick_and_place"), NoiseRanges(sigma=(0.0, 0.0)), seed=0)
+    episodes = augmenter.collect(2, max_attempts=8)
+    sim.close()
+    steps = episodes.shape[1]
+    assert torch.equal(episodes["observation"][..., -1], (torch.arange(steps) / steps).expand(2, -1))
+    assert torch.equal(episodes["next", "observation"][..., -1], (torch.arange(1, steps + 1) / steps).expand(2, -1))
+    assert augmenter.metadata()["clock"] is True
+    save_demo_buffer(episodes, tmp_path / "buffer", augmenter.metadata())
+    demo = OmegaConf.create({"source": "human", "buffer": str(tmp_path / "buffer"), "tracking": {}})
+    env = {"task": "pick_and_place", "gripper_action_scale": 1.0}
+    loaded = initial_demo_episodes(demo, OmegaConf.create({**env, "clock": True}), None, 0)
+    assert loaded.shape == episodes.shape
+    with pytest.raises(ValueError, match="made with clock=True, this run's env.clock is False"):
+        initial_demo_episodes(demo, OmegaConf.create(env), None, 0)
+
+
 def test_buffer_refuses_to_replace_other_directories(tmp_path, generated):
     _, augmenter, episodes = generated
     (tmp_path / "data").mkdir()

@@ -154,6 +154,31 @@ def test_fixed_length_episodes_and_success_flag_every_step():
     env.close()
 
 
+@pytest.mark.parametrize("task", ["push", "stack"])
+def test_the_episode_clock_is_the_observations_last_entry(task):
+    """With ``clock=True`` the observation gains t / T at its end and is otherwise the same."""
+    plain, timed = make_env(task, 3, seed=4), make_env(task, 3, seed=4, clock=True)
+    steps = plain.task.max_episode_steps
+    assert timed.observation_spec["observation"].shape[-1] == plain.observation_spec["observation"].shape[-1] + 1
+    check_env_specs(timed)
+    actions = torch.rand(3, steps, 4, generator=torch.Generator().manual_seed(0)) * 2 - 1
+    rollouts = []
+    for env in (plain, timed):
+        env.set_seed(4)
+        td = env.reset()
+        observations = [td["observation"]]
+        for t in range(steps):
+            td["action"] = actions[:, t]
+            td = env.step(td)["next"]
+            observations.append(td["observation"])
+        rollouts.append(torch.stack(observations, 1))
+        env.close()
+    plain_obs, timed_obs = rollouts
+    assert torch.equal(timed_obs[..., :-1], plain_obs)
+    expected = (torch.arange(steps + 1, dtype=torch.float64) / steps).float().expand(3, -1)
+    assert torch.equal(timed_obs[..., -1], expected)  # 0 at the reset, 1 after the last step
+
+
 def test_out_of_range_actions_are_clipped():
     def step_with(value):
         sim = TaskSimulation(make_task("push"), num_worlds=1, seed=0)

@@ -48,6 +48,24 @@ def test_specs_are_the_sim_tasks(task_name):
         twin.close()
 
 
+def test_the_twin_counts_the_episode_clock_as_the_sim_does():
+    env, twin = make_twin_env("push", clock=True)
+    sim_env = PandaEnv("push", num_worlds=1, clock=True)
+    try:
+        assert env.observation_spec == sim_env.observation_spec
+        td = env.reset()
+        clocks = [float(td["observation"][0, -1])]
+        for _ in range(3):
+            td["action"] = torch.zeros(1, 4)
+            td = env.step(td)["next"]
+            clocks.append(float(td["observation"][0, -1]))
+        assert clocks == np.float32([0.0, 0.02, 0.04, 0.06]).tolist()  # of push's 50 steps, as the sim's float32
+    finally:
+        sim_env.close()
+        env.close()
+        twin.close()
+
+
 def test_observation_layout_matches_the_sim_ground_truth():
     """Every slot of the perceived observation holds what the sim's own observation holds there."""
     env, twin = make_twin_env("push")

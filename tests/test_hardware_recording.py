@@ -123,3 +123,20 @@ def test_the_hardware_gripper_scale_follows_the_trained_run(tmp_path):
     assert gripper_action_scale("policy.pt2", 0.3) == 0.3
     with pytest.raises(ValueError, match="was trained with 0.3"):
         gripper_action_scale(str(run), 1.0)
+
+
+def test_the_hardware_episode_clock_follows_the_trained_run(tmp_path):
+    from omegaconf import OmegaConf
+
+    from torchrl_demoaug.hardware.rig import episode_clock
+
+    run, old_run = tmp_path / "run", tmp_path / "old"
+    for path, env in ((run, {"task": "stack", "clock": True}), (old_run, {"task": "stack"})):
+        path.mkdir()
+        OmegaConf.save(OmegaConf.create({"env": env}), path / "train_config.yaml")
+    assert episode_clock(str(run), None) is True
+    assert episode_clock(str(old_run), None) is False  # a run from before the option
+    assert episode_clock("policy.pt2", None) is False
+    assert episode_clock("policy.pt2", True) is True
+    with pytest.raises(ValueError, match="env.clock=False but the policy .* was trained with True"):
+        episode_clock(str(run), False)

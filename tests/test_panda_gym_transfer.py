@@ -37,6 +37,23 @@ class HoverOverBlock(torch.nn.Module):
         return torch.cat([(10 * error).clamp(-1, 1), torch.ones_like(error[..., :1])], -1)
 
 
+def test_a_policy_trained_with_the_clock_reads_it_in_panda_gym():
+    task = make_task("push")
+    seen = []
+
+    def still(observation, desired_goal):
+        seen.append(observation[0, -1].item())
+        return torch.zeros(1, 4)
+
+    env = make_panda_gym_env(task)
+    try:
+        panda_gym_episode(env, TensorDictModule(still, ["observation", "desired_goal"], ["action"]), task, 0, 0.3,
+                          clock=True)
+    finally:
+        env.close()
+    assert seen == pytest.approx([t / 50 for t in range(50)])
+
+
 @pytest.mark.parametrize("task_name", ["push", "pick_and_place"])
 def test_a_policy_of_the_projects_layout_acts_in_panda_gym(task_name):
     task = make_task(task_name)

@@ -133,6 +133,7 @@ def test_a_checkpoint_continues_the_evaluation_envs_draws(randomization):
         (["env=push", "algo.bc_pretrain_updates=5"], "clones the demo buffer, but demo.source=none has none"),
         (["env=push", "seed=-1"], "seed=-1 must be an integer >= 0"),
         (["env=push", "seed=abc"], "seed='abc' must be an integer >= 0"),
+        (["env=push", "env.clock=1"], "env.clock=1 must be true or false"),
         (["+exp=push_drag", "demo.name=psuh_drag"], "demo 'psuh_drag' is neither a shipped recording (push_pickup, push_drag"),
         (["+exp=stack_fast", "demo.tracking.position_gain=0"], "demo.tracking.position_gain must be > 0, got 0.0"),
         (["env=push", "env.randomization=heavy"], "known presets: none, light, paper_hardware"),

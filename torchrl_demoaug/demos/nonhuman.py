@@ -61,16 +61,18 @@ def record_episode(sim: TaskSimulation, policy: Policy) -> TensorDict:
 
 
 def policy_demonstration(
-    task: str, make_policy: Callable[[TaskSimulation], Policy], source: dict, gripper_action_scale: float = 1.0
+    task: str, make_policy: Callable[[TaskSimulation], Policy], source: dict, gripper_action_scale: float = 1.0,
+    clock: bool = False,
 ) -> Demonstration:
     """One successful episode in the recording scene, as a Demonstration.
 
     ``make_policy(sim)`` is called once the world is placed (a scripted
     policy plans there) and returns the policy; the world steps at
-    ``gripper_action_scale``, the one the policy acts for. Raises RuntimeError
+    ``gripper_action_scale``, the one the policy acts for, its observation ending with the episode
+    clock if ``clock`` (the policy's ``env.clock``). Raises RuntimeError
     if the episode does not end in success.
     """
-    sim = TaskSimulation(make_task(task), num_worlds=1, seed=0, gripper_action_scale=gripper_action_scale)
+    sim = TaskSimulation(make_task(task), num_worlds=1, seed=0, gripper_action_scale=gripper_action_scale, clock=clock)
     try:
         sim.reset_world(0, *recording_scene(task))
         episode = record_episode(sim, make_policy(sim))
@@ -136,4 +138,4 @@ def agent_demonstration(task: str, run_dir: str | Path, gripper_action_scale: fl
         return act
 
     source = {"kind": "trained_agent", "run": str(run_dir), "epoch": int(epoch), "git_commit": _run_commit(run_dir)}
-    return policy_demonstration(task, make_policy, source, gripper_action_scale)
+    return policy_demonstration(task, make_policy, source, gripper_action_scale, config["env"].get("clock", False))

@@ -23,7 +23,7 @@ import torch
 from tensordict import TensorDict
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-from torchrl_demoaug.envs.layout import GRIPPER_WIDTH
+from torchrl_demoaug.envs.layout import GRIPPER_WIDTH, with_clock
 from torchrl_demoaug.tasks import Task
 
 PANDA_GYM_IDS = {"push": "PandaPush-v3", "pick_and_place": "PandaPickAndPlace-v3", "stack": "PandaStack-v3"}
@@ -59,13 +59,17 @@ def panda_gym_action(action: np.ndarray, blocked_gripper: bool, gripper_action_s
 
 
 @torch.no_grad()
-def panda_gym_episode(env, policy, task: Task, seed: int, gripper_action_scale: float) -> dict:
-    """One episode of the deterministic ``policy`` in panda-gym's ``env``; its last observation."""
+def panda_gym_episode(env, policy, task: Task, seed: int, gripper_action_scale: float, clock: bool = False) -> dict:
+    """One episode of the deterministic ``policy`` in panda-gym's ``env``; its last observation.
+    ``clock``: the policy reads the episode clock (``env.clock``) after the observation."""
     blocked = bool(env.unwrapped.robot.block_gripper)
     observation, _ = env.reset(seed=seed)
-    for _ in range(task.max_episode_steps):
+    for step in range(task.max_episode_steps):
+        projected = project_observation(observation["observation"], blocked)
+        if clock:
+            projected = with_clock(projected, step, task.max_episode_steps)
         td = TensorDict({
-            "observation": torch.as_tensor(project_observation(observation["observation"], blocked), dtype=torch.float32)[None],
+            "observation": torch.as_tensor(projected, dtype=torch.float32)[None],
             "desired_goal": torch.as_tensor(observation["desired_goal"], dtype=torch.float32)[None],
         }, [1])
         with set_exploration_type(ExplorationType.DETERMINISTIC):
@@ -74,12 +78,13 @@ def panda_gym_episode(env, policy, task: Task, seed: int, gripper_action_scale: 
     return observation
 
 
-def panda_gym_success(policy, task: Task, episodes: int, seed: int, gripper_action_scale: float) -> float:
+def panda_gym_success(policy, task: Task, episodes: int, seed: int, gripper_action_scale: float,
+                      clock: bool = False) -> float:
     """The deterministic ``policy``'s success share over ``episodes`` panda-gym episodes
     (episode k reset with seed ``seed + k``), by the project's success rule."""
     env = make_panda_gym_env(task)
     try:
-        last = [panda_gym_episode(env, policy, task, seed + k, gripper_action_scale) for k in range(episodes)]
+        last = [panda_gym_episode(env, policy, task, seed + k, gripper_action_scale, clock) for k in range(episodes)]
     finally:
         env.close()
     return sum(bool(task.is_success(o["achieved_goal"], o["desired_goal"])) for o in last) / episodes

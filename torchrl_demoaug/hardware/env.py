@@ -49,7 +49,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.envs import EnvBase
 
 from torchrl_demoaug.envs.core import CONTROL_PERIOD, TaskSimulation
-from torchrl_demoaug.envs.layout import BLOCK_POSITION, OBJECT_OBS_DIM, pack_observation
+from torchrl_demoaug.envs.layout import BLOCK_POSITION, OBJECT_OBS_DIM, pack_observation, with_clock
 from torchrl_demoaug.envs.torchrl_env import PandaEnv
 from torchrl_demoaug.hardware.camera import CameraSource, Frame
 from torchrl_demoaug.hardware.goals import FixedGoals, GoalTag
@@ -88,6 +88,7 @@ def sim_start_ee_position(task: Task) -> np.ndarray:
 class HardwareEnvConfig:
     control_period: float = CONTROL_PERIOD  # seconds (25 Hz, as the sim)
     gripper_action_scale: float = 1.0  # as the policy was trained with (its env.gripper_action_scale)
+    clock: bool = False  # the observation ends with the episode clock, as the policy was trained (its env.clock)
     max_episode_steps: int | None = None  # None: the task's
     base_in_world: tuple[float, float, float] = (-0.6, 0.0, 0.0)  # robot base origin in the sim world frame
     start_ee_position: tuple[float, float, float] | None = None  # world frame; None: the sim's start pose
@@ -128,7 +129,7 @@ class FrankaHardwareEnv(EnvBase):
         """``ground_truth``: a digital twin's true block positions ``[n_blocks, 3]`` (world frame), to
         score each episode by the physics as well as by what the camera saw."""
         task = make_task(task) if isinstance(task, str) else task
-        reference = PandaEnv(task, num_worlds=1, device=device)
+        reference = PandaEnv(task, num_worlds=1, device=device, clock=config.clock)
         try:
             specs = {
                 "observation_spec": reference.observation_spec.clone(),
@@ -479,6 +480,8 @@ class FrankaHardwareEnv(EnvBase):
             if block is not None:
                 rows[k] = self.tracker.observation_row(k)
         observation = pack_observation(self._ee_world(state), state.ee_velocity, state.gripper_width, rows)
+        if self.config.clock:  # the share of the training episode's length, as the sim counts it
+            observation = with_clock(observation, self._steps, self.task.max_episode_steps)
         achieved = rows[:, BLOCK_POSITION].reshape(-1).astype(np.float32)
         desired = self._goals.reshape(-1).astype(np.float32)
         return observation, achieved, desired

@@ -152,18 +152,27 @@ def make_hardware_env(
     )
 
 
-def gripper_action_scale(policy_path: str | Path | None, chosen: float | None) -> float:
-    """What a unit gripper action does, x 0.2 m: the run's own scale when ``policy_path`` is a training
-    run, so the arm acts as it did in training; else ``chosen``; else 1 (panda-gym's)."""
+def _trained_setting(policy_path: str | Path | None, key: str, chosen, default):
+    """The run's own ``env.<key>`` when ``policy_path`` is a training run, so the arm acts as it did in
+    training; else ``chosen``; else ``default``. A ``chosen`` value other than the run's is refused."""
     trained = None
     if policy_path is not None and Path(policy_path).is_dir():
-        trained = OmegaConf.load(Path(policy_path) / "train_config.yaml").env.get("gripper_action_scale", 1.0)
+        trained = OmegaConf.load(Path(policy_path) / "train_config.yaml").env.get(key, default)
     if chosen is not None and trained is not None and chosen != trained:
-        raise ValueError(
-            f"env.gripper_action_scale={chosen} but the policy in {policy_path} was trained with {trained}: "
-            "leave it null to use the run's"
-        )
-    return float(chosen if chosen is not None else trained if trained is not None else 1.0)
+        raise ValueError(f"env.{key}={chosen} but the policy in {policy_path} was trained with {trained}: "
+                         "leave it null to use the run's")
+    return chosen if chosen is not None else trained if trained is not None else default
+
+
+def gripper_action_scale(policy_path: str | Path | None, chosen: float | None) -> float:
+    """What a unit gripper action does, x 0.2 m: the run's own scale, else ``chosen``, else 1 (panda-gym's)."""
+    return float(_trained_setting(policy_path, "gripper_action_scale", chosen, 1.0))
+
+
+def episode_clock(policy_path: str | Path | None, chosen: bool | None) -> bool:
+    """Whether the observation ends with the episode clock (``env.clock``): the run's own, else ``chosen``,
+    else none (a bare policy module trained without it)."""
+    return bool(_trained_setting(policy_path, "clock", chosen, False))
 
 
 def run_policy_episodes(env: FrankaHardwareEnv, policy) -> dict:

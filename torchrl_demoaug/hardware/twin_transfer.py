@@ -46,11 +46,11 @@ class TwinScore:
 
 def twin_success(
     policy, task: Task, episodes: int, seed: int, gripper_action_scale: float, max_frames_unseen: int | None = None,
-    capped_steps: str = "shortened",
+    capped_steps: str = "shortened", clock: bool = False,
 ) -> TwinScore:
     """The deterministic ``policy`` over ``episodes`` twin episodes (block starts and goals drawn from
     ``seed``, kept where the survey camera sees them); ``max_frames_unseen`` None: the episode length;
-    ``capped_steps``: the hardware env's (``HardwareEnvConfig.capped_steps``)."""
+    ``capped_steps``, ``clock``: the hardware env's (``HardwareEnvConfig``)."""
     if episodes < 1:
         raise ValueError(f"episodes={episodes}: score at least one episode")
     layout = TagLayout.default(len(task.objects), goal_tag_id=GOAL_TAG_ID)
@@ -61,6 +61,7 @@ def twin_success(
         max_episodes=episodes,
         safety=SafetyLimits(max_frames_unseen=max_frames_unseen),
         capped_steps=capped_steps,
+        clock=clock,
     )
     # The recordings (steps, camera frames) only feed the episode summaries here: a scratch folder.
     with tempfile.TemporaryDirectory(prefix="twin_episodes_") as recordings, ExitStack() as stack:

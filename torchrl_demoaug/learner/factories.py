@@ -103,7 +103,7 @@ def validate(cfg: DictConfig) -> None:
         raise ValueError(f"buffer.normalizer_goals={cfg.buffer.normalizer_goals!r}: use {' or '.join(NORMALIZER_GOALS)}")
     if cfg.collector.backend not in ("direct", "process", "ray"):
         raise ValueError(f"collector.backend={cfg.collector.backend!r}: use direct, process or ray")
-    if not isinstance(cfg.env.get("clock", False), bool):
+    if type(cfg.env.get("clock", False)) is not bool:  # 1 or "yes" would pass a truth test
         raise ValueError(f"env.clock={cfg.env.clock!r} must be true or false")
     randomization_of(cfg)  # an unknown preset or a bad range fails here, naming it
     check_backend(backend_of(cfg))
