@@ -1,8 +1,12 @@
-"""scripts/plot.py: curves and the first-epoch-at-threshold table, from run directories."""
+"""scripts/plot.py and scripts/results.py (torchrl_demoaug.records): curves and the first-epoch-at-threshold
+table from run directories, and records filed under results/."""
 
 import subprocess
 import sys
 from pathlib import Path
+
+from torchrl_demoaug.records.curves import plot
+from torchrl_demoaug.records.reading import load_runs
 
 ROOT = Path(__file__).resolve().parents[1]
 COLUMNS = "epoch,eval_success,train_success,env_steps,episodes,wall_clock_s"
@@ -122,21 +126,19 @@ def test_a_record_keeps_the_metadata_of_the_demo_buffer_its_run_read(tmp_path):
     assert refused.returncode != 0 and "whose demo_buffer.json is gone" in refused.stderr
 
 
-def test_the_legend_counts_one_seed_in_the_singular(tmp_path, load_script):
-    script = load_script("plot")
+def test_the_legend_counts_one_seed_in_the_singular(tmp_path):
     write_run(tmp_path / "one" / "s0", "alone", [0.1, 0.2])
     write_run(tmp_path / "two" / "s0", "pair", [0.1, 0.2])
     write_run(tmp_path / "two" / "s1", "pair", [0.3, 0.4])
-    figure = script.plot(script.load_runs([tmp_path]), "epoch", "eval_success", tmp_path / "c.png", "")
+    figure = plot(load_runs([tmp_path]), "epoch", "eval_success", tmp_path / "c.png", "")
     labels = [t.get_text() for t in figure.axes[0].get_legend().get_texts()]
     assert labels == ["alone (1 seed)", "pair (2 seeds)"]
 
 
-def test_no_two_curves_look_alike_past_ten(tmp_path, load_script):
-    script = load_script("plot")
+def test_no_two_curves_look_alike_past_ten(tmp_path):
     for k in range(12):  # the stack figure's twelve experiments; the colour cycle has ten
         write_run(tmp_path / f"arm{k}" / "s0", f"arm{k:02d}", [0.1, 0.2])
-    figure = script.plot(script.load_runs([tmp_path]), "epoch", "eval_success", tmp_path / "c.png", "")
+    figure = plot(load_runs([tmp_path]), "epoch", "eval_success", tmp_path / "c.png", "")
     styles = {(line.get_linestyle(), line.get_color()) for line in figure.axes[0].get_lines()}
     assert len(styles) == 12
 

@@ -1,4 +1,5 @@
-"""scripts/run_queue.py: results runs started, shared demo buffers made once, finished runs filed, done ones skipped."""
+"""scripts/run_queue.py (torchrl_demoaug.records.run_queue): results runs started, shared demo buffers made once,
+finished runs filed, done ones skipped."""
 
 import json
 import os
@@ -8,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
+from torchrl_demoaug.records import run_queue
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
-import run_queue
 
 
 def test_unknown_presets_and_bad_seeds_are_refused():
