@@ -13,12 +13,10 @@ After each epoch: deterministic evaluation, logs, a checkpoint.
 
 from __future__ import annotations
 
-import difflib
 import functools
 import logging
 import os
 import time
-from pathlib import Path
 
 import hydra
 import torch
@@ -27,14 +25,7 @@ from tqdm import tqdm
 
 from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.learner.agent import make_agent
-from torchrl_demoaug.learner.checkpoint import (
-    CheckpointDamaged,
-    TrainingState,
-    claim_run_directory,
-    find_checkpoint,
-    load_checkpoint,
-    save_checkpoint,
-)
+from torchrl_demoaug.learner.checkpoint import TrainingState, claim_run_directory, save_checkpoint
 from torchrl_demoaug.learner.demo_sources import initial_demo_episodes
 from torchrl_demoaug.learner.evaluation import evaluate, record_video
 from torchrl_demoaug.learner.factories import (
@@ -53,108 +44,19 @@ from torchrl_demoaug.learner.loss import cloning_weight, moves_targets, update, 
 from torchrl_demoaug.learner.metrics import (
     MetricsCSV,
     log_epoch_to_wandb,
+    loss_means,
     make_wandb_logger,
-    read_metrics,
     run_summary,
+    saved_metrics_rows,
     stop_rule_met,
 )
 from torchrl_demoaug.learner.pretraining import clone_demonstrations
 from torchrl_demoaug.learner.provenance import RunProvenance, refuse_resume_under_other_physics
 from torchrl_demoaug.learner.replay import whole_episodes
+from torchrl_demoaug.learner.resume import load_verified_checkpoint, resume_checkpoint, run_config
 
 log = logging.getLogger("train")
 OmegaConf.register_new_resolver("resume_or", lambda resume, default: resume if resume else default, replace=True)
-
-
-# On resume, what may change: how long and on what the run goes on, never what it is.
-RESUME_SAFE_KEYS = ("epochs", "stop", "video_every", "torch_threads", "device", "logger", "resume_fallback")
-
-
-def run_changing_overrides(overrides: list[str]) -> list[str]:
-    """The overrides a resume refuses: any but of ``RESUME_SAFE_KEYS``, and every added or deleted key."""
-    return [o for o in overrides if o.startswith(("+", "~")) or o.split("=", 1)[0].split(".")[0] not in RESUME_SAFE_KEYS]
-
-
-def refuse_added_keys(overrides: list[str], groups: set[str], cfg: DictConfig) -> None:
-    """``+key=value`` adds a key: unless ``key`` is a config group (``+exp=...``), nothing reads it
-    (``+epoch=3``, Hydra's own hint for the typo ``epoch=3``, would train the default epochs)."""
-    for override in overrides:
-        key = override.lstrip("+").split("=", 1)[0]
-        if override.startswith("+") and key not in groups:
-            known = [k for k, _ in _flat_items(cfg) if k != key]  # the added key itself is in cfg
-            close = difflib.get_close_matches(key, known, n=1)
-            hint = f"; did you mean {close[0]}={override.split('=', 1)[-1]}?" if close else ""
-            raise ValueError(f"{override}: train.py reads no key {key!r}{hint}")
-
-
-def _flat_items(cfg, prefix: str = ""):
-    for key, value in cfg.items():
-        name = f"{prefix}{key}"
-        yield name, value
-        if isinstance(value, DictConfig):
-            yield from _flat_items(value, name + ".")
-
-
-def run_config(cfg: DictConfig) -> tuple[DictConfig, Path, bool, list[str]]:
-    """The config to train with, the run directory, whether this is a resume, and the overrides
-    a resume applies (recorded in the provenance)."""
-    hydra_cfg = hydra.core.hydra_config.HydraConfig.get()
-    overrides = [o for o in hydra_cfg.overrides.task if not o.startswith("resume=")]
-    if not cfg.resume:
-        refuse_added_keys(overrides, set(hydra_cfg.runtime.choices), cfg)
-        return cfg, Path(hydra_cfg.runtime.output_dir), False, []
-    run_dir = Path(cfg.resume)
-    if not (run_dir / "train_config.yaml").is_file():
-        raise FileNotFoundError(f"resume={run_dir}: no train_config.yaml there; pass the directory of a run")
-    saved = OmegaConf.load(run_dir / "train_config.yaml")
-    changing = run_changing_overrides(overrides)
-    if changing:
-        raise ValueError(f"resume={run_dir}: {', '.join(changing)} would change what the run is; on resume only "
-                         f"{', '.join(RESUME_SAFE_KEYS)} may change (start a new run for the rest)")
-    # Keys added to conf/ since the run was saved take their defaults; everything the run saved wins.
-    defaults = OmegaConf.create(OmegaConf.to_container(cfg))
-    return OmegaConf.merge(defaults, saved, OmegaConf.from_dotlist(overrides)), run_dir, True, overrides
-
-
-def resume_checkpoint(run_dir: Path, fallback: bool) -> Path | None:
-    """The checkpoint a resume continues from: the newest, or with ``fallback`` the one before it."""
-    checkpoint = find_checkpoint(run_dir, fallback=fallback)
-    if fallback and checkpoint is None:
-        raise FileNotFoundError(f"resume_fallback=true: {run_dir} keeps no checkpoint before its newest")
-    if fallback:
-        log.warning("resuming from the checkpoint before the newest: %s", checkpoint)
-    return checkpoint
-
-
-def load_verified_checkpoint(checkpoint: Path, buffer, run_dir: Path) -> dict:
-    try:
-        return load_checkpoint(checkpoint, buffer)
-    except CheckpointDamaged as error:
-        previous = find_checkpoint(run_dir, fallback=True)
-        fix = (f"resume_fallback=true continues from {previous}" if previous is not None and previous != checkpoint
-               else "no earlier checkpoint is kept: start the run again")
-        raise CheckpointDamaged(f"{error}; {fix}") from None
-
-
-def saved_metrics_rows(run_dir: Path, saved_state: dict) -> list[dict]:
-    """The metrics rows up to the checkpoint's epoch: its own copy (checkpoints written before they
-    kept one: metrics.csv's rows up to that epoch)."""
-    if "metrics_rows" in saved_state:
-        return saved_state["metrics_rows"]
-    return [row for row in read_metrics(run_dir / "metrics.csv") if float(row["epoch"]) <= saved_state["epoch"]]
-
-
-def loss_means(losses: list) -> dict:
-    """The epoch's mean of each logged loss term (the actor's over the updates that computed it)."""
-    def mean(keys: tuple[str, ...]) -> float:
-        values = [out[key] for out in losses for key in keys if key in out]
-        return torch.stack(values).mean().item() if values else float("nan")
-
-    means = {"loss_actor": mean(("loss_actor",)), "loss_critic": mean(("loss_value", "loss_qvalue")),
-             "mean_q": mean(("pred_value",))}
-    # Behaviour cloning (algo.bc_weight > 0): its loss, and the share of demo rows the Q-filter let through.
-    means.update({key: mean((key,)) for key in ("bc_loss", "bc_accepted") if any(key in out for out in losses)})
-    return means
 
 
 @hydra.main(config_path="../conf", config_name="train", version_base="1.3")

@@ -15,6 +15,8 @@ from pathlib import Path
 import pytest
 from test_train import ROOT, metrics, train
 
+from torchrl_demoaug.learner.resume import run_changing_overrides
+
 COMMON = ["+exp=pick_and_place_human", "scale=tiny", "demo.n_episodes=4", "demo.num_worlds=8"]
 
 
@@ -116,9 +118,8 @@ def test_a_deleted_metrics_file_is_rewritten_from_the_checkpoint(run, tmp_path):
 
 @pytest.mark.parametrize("override", ["env.task=push", "+exp=push_drag", "env=push", "demo.share=0.5",
                                       "buffer.max_agent_episodes=5", "algo.lr_actor=0.1", "seed=3", "~stop.success"])
-def test_a_resume_refuses_an_override_that_changes_what_the_run_is(override, load_script):
-    train_script = load_script("train")
-    assert train_script.run_changing_overrides([override, "epochs=3", "stop.success=0.9", "torch_threads=2"]) == [override]
+def test_a_resume_refuses_an_override_that_changes_what_the_run_is(override):
+    assert run_changing_overrides([override, "epochs=3", "stop.success=0.9", "torch_threads=2"]) == [override]
 
 
 def test_a_refused_override_changes_nothing(run, tmp_path):

@@ -1,9 +1,9 @@
 """Per-epoch metrics: a CSV file always, wandb (through torchrl's logger) when enabled,
-the check a metrics file must pass to be filed as a record, and the rule that ends a
-run early on them.
+the epoch's mean loss terms, the check a metrics file must pass to be filed as a record,
+and the rule that ends a run early on them.
 
 Every checkpoint keeps its own copy of the rows: on resume ``metrics.csv`` is
-rewritten from it, so an epoch logged but not checkpointed before a crash is
+rewritten from it (``saved_metrics_rows``), so an epoch logged but not checkpointed before a crash is
 neither lost nor duplicated, and a file deleted, cut mid-row or overwritten
 since is repaired (and the repair logged).
 """
@@ -15,6 +15,8 @@ import io
 import logging
 import math
 from pathlib import Path
+
+import torch
 
 log = logging.getLogger(__name__)
 # What every row of every run holds (train.py writes them): the columns a record is read by.
@@ -97,6 +99,27 @@ def read_metrics(path: Path, last_epoch: int | None = None) -> list[dict]:
     if last_epoch is not None and len(rows) - 1 != last_epoch:
         raise ValueError(f"{path}: its last epoch is {len(rows) - 1}, the provenance's is {last_epoch}")
     return rows
+
+
+def saved_metrics_rows(run_dir: Path, saved_state: dict) -> list[dict]:
+    """The metrics rows up to the checkpoint's epoch: its own copy (checkpoints written before they
+    kept one: metrics.csv's rows up to that epoch)."""
+    if "metrics_rows" in saved_state:
+        return saved_state["metrics_rows"]
+    return [row for row in read_metrics(run_dir / "metrics.csv") if float(row["epoch"]) <= saved_state["epoch"]]
+
+
+def loss_means(losses: list) -> dict:
+    """The epoch's mean of each logged loss term (the actor's over the updates that computed it)."""
+    def mean(keys: tuple[str, ...]) -> float:
+        values = [out[key] for out in losses for key in keys if key in out]
+        return torch.stack(values).mean().item() if values else float("nan")
+
+    means = {"loss_actor": mean(("loss_actor",)), "loss_critic": mean(("loss_value", "loss_qvalue")),
+             "mean_q": mean(("pred_value",))}
+    # Behaviour cloning (algo.bc_weight > 0): its loss, and the share of demo rows the Q-filter let through.
+    means.update({key: mean((key,)) for key in ("bc_loss", "bc_accepted") if any(key in out for out in losses)})
+    return means
 
 
 def _span(epochs: list[float]) -> str:
