@@ -21,14 +21,7 @@ import time
 from pathlib import Path
 
 import hydra
-import imageio.v2 as imageio
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import numpy as np
 from omegaconf import DictConfig
-from tensordict import TensorDict
 from tqdm import tqdm
 
 from torchrl_demoaug.demos.augment import DemoAugmenter, save_demo_buffer
@@ -36,10 +29,10 @@ from torchrl_demoaug.demos.format import Demonstration, load
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.nonhuman import agent_demonstration
 from torchrl_demoaug.demos.oculus import import_oculus, load_shipped
+from torchrl_demoaug.demos.preview import plot_paths, write_video
 from torchrl_demoaug.demos.recordings import DEFAULT_DEMO_FOR_TASK, SHIPPED_DEMOS
 from torchrl_demoaug.demos.tracking import Tracking
 from torchrl_demoaug.envs.core import TaskSimulation
-from torchrl_demoaug.envs.layout import ee_position
 from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.tasks import make_task
 
@@ -59,63 +52,6 @@ def load_demo(cfg: DictConfig) -> Demonstration:
     if path.suffix == ".txt":
         return import_oculus(path, cfg.task, cfg.demo.style)
     return load(path, task=cfg.task)
-
-
-def plot_paths(demo: Demonstration, episodes: TensorDict, n_paths: int, path: Path) -> None:
-    """The recorded path (left) beside ``n_paths`` generated end-effector paths (right), sim frame."""
-    fig = plt.figure(figsize=(12, 5.5))
-    recorded = fig.add_subplot(1, 2, 1, projection="3d")
-    closed = demo.waypoints[:, 3] < 0.04
-    xyz = demo.waypoints[:, :3]
-    recorded.plot(*xyz.T, color="0.4", lw=1)
-    recorded.scatter(*xyz[closed].T, s=4, color="tab:red", label="gripper closed")
-    recorded.scatter(*demo.object_starts.T, marker="s", s=60, color="tab:blue", label="block starts")
-    recorded.scatter(*demo.goals.T, marker="*", s=120, color="tab:green", label="goals")
-    recorded.set_title(f"recorded: {demo.source.get('file', demo.source.get('kind', ''))}")
-    recorded.legend(loc="upper left", fontsize=8)
-
-    generated = fig.add_subplot(1, 2, 2, projection="3d")
-    n_obj = len(demo.object_starts)
-    for k in range(min(n_paths, episodes.batch_size[0])):
-        observations = np.concatenate(
-            [episodes["observation"][k].numpy(), episodes["next", "observation"][k, -1:].numpy()]
-        )
-        ee = ee_position(observations)
-        (line,) = generated.plot(*ee.T, lw=0.8)
-        starts = episodes["achieved_goal"][k, 0].numpy().reshape(n_obj, 3)
-        goals = episodes["desired_goal"][k, 0].numpy().reshape(n_obj, 3)
-        generated.scatter(*starts.T, marker="s", s=20, color=line.get_color())
-        generated.scatter(*goals.T, marker="*", s=50, color=line.get_color())
-    generated.set_title(f"{min(n_paths, episodes.batch_size[0])} generated episodes (squares: starts, stars: goals)")
-    for ax in (recorded, generated):
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.set_zlabel("z [m]")
-        ax.set_xlim(-0.2, 0.2)
-        ax.set_ylim(-0.2, 0.2)
-        ax.set_zlim(0.0, 0.25)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def write_video(cfg: DictConfig, episodes: TensorDict, path: Path) -> None:
-    """Replay the first ``preview.video_episodes`` stored episodes from their stored starts, goals and actions, and film them."""
-    task, n_episodes, view = cfg.task, cfg.preview.video_episodes, cfg.preview
-    sim = TaskSimulation(make_task(task), num_worlds=1, seed=0, gripper_action_scale=cfg.gripper_action_scale)
-    n_obj = len(sim.task.objects)
-    try:
-        with imageio.get_writer(path, fps=view.fps, macro_block_size=8) as video:
-            for k in range(min(n_episodes, episodes.batch_size[0])):
-                starts = episodes["achieved_goal"][k, 0].double().numpy().reshape(n_obj, 3)
-                goals = episodes["desired_goal"][k, 0].double().numpy().reshape(n_obj, 3)
-                sim.reset_world(0, starts, goals)
-                video.append_data(sim.render(0, view.camera, view.width, view.height))
-                for action in episodes["action"][k].numpy():
-                    sim.step(action[None])
-                    video.append_data(sim.render(0, view.camera, view.width, view.height))
-    finally:
-        sim.close()
 
 
 @hydra.main(config_path=CONF_DIR, config_name="augment_demo", version_base="1.3")
@@ -156,7 +92,8 @@ def main(cfg: DictConfig) -> None:
         plot_paths(demo, episodes, cfg.preview.paths, out_dir / "preview_paths.png")
         print(f"preview: {out_dir / 'preview_paths.png'}")
     if cfg.preview.video_episodes > 0:
-        write_video(cfg, episodes, out_dir / "preview.mp4")
+        write_video(episodes, out_dir / "preview.mp4", cfg.task, cfg.gripper_action_scale, cfg.preview.video_episodes,
+                    cfg.preview)
         print(f"video: {out_dir / 'preview.mp4'}")
 
 

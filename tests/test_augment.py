@@ -381,18 +381,21 @@ def test_generated_successes_source(generated):
 
 
 # -- command line -------------------------------------------------------------------------------
-def test_cli_writes_buffer_and_preview(tmp_path, capsys, load_script):
+def test_cli_writes_buffer_and_preview(tmp_path):
+    import os
+    import subprocess
+    import sys
     from pathlib import Path
 
-    from hydra import compose, initialize_config_dir
-
     root = Path(__file__).resolve().parents[1]
-    script = load_script("augment_demo")
     overrides = ["task=push", "demo.name=push_pickup", "n_episodes=3", "num_worlds=4", f"out_dir={tmp_path}"]
     overrides += ["preview.paths=3", "preview.video_episodes=1", "preview.width=64", "preview.height=48"]
-    with initialize_config_dir(config_dir=str(root / "conf"), version_base="1.3"):
-        script.main(compose(config_name="augment_demo", overrides=overrides))
-    printed = capsys.readouterr().out
+    overrides += [f"hydra.run.dir={tmp_path / 'hydra'}"]
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    result = subprocess.run([sys.executable, str(root / "scripts" / "augment_demo.py"), *overrides], cwd=tmp_path,
+                            env=env, capture_output=True, text=True, timeout=600, check=False)
+    assert result.returncode == 0, result.stderr[-4000:]
+    printed = result.stdout
     assert "attempts (share" in printed and "successful episodes/s" in printed
     episodes, metadata = load_demo_buffer(tmp_path / "buffer")
     assert list(episodes.batch_size) == [3, 50] and metadata["successes"] >= 3
