@@ -11,13 +11,11 @@ import pytest
 import torch
 from tensordict import TensorDict
 from tensordict.nn import TensorDictModule
+from test_hardware_mujoco_twin import make_twin_env
 
 from torchrl_demoaug.demos import format as demo_format
 from torchrl_demoaug.hardware import load_policy
 from torchrl_demoaug.hardware.teleop import KeyboardTeleop, record_demonstration
-
-sys.path.insert(0, str(Path(__file__).parent))
-from test_hardware_mujoco_twin import make_twin_env
 
 REPO = Path(__file__).resolve().parents[1]
 

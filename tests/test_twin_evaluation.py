@@ -5,12 +5,10 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
+
+from test_train import ROOT, train
 
 from torchrl_demoaug.learner.evaluation import TRANSFER_FILE, save_transfer
-
-sys.path.insert(0, str(Path(__file__).parent))
-from test_train import ROOT, train
 
 
 def test_a_second_sims_score_is_merged_and_another_checkpoints_file_replaced(tmp_path):
