@@ -27,8 +27,11 @@ def test_the_shared_demo_buffer_is_made_with_the_runs_settings(tmp_path):
     buffer, command = run_queue.demo_buffer_command(cfg, tmp_path)
     assert buffer == tmp_path / "demo_buffers" / "push_push_drag_300_authors_g0.3" / "buffer"
     for setting in ("task=push", "demo.name=push_drag", "n_episodes=300", "gripper_action_scale=0.3",
-                    "noise.process=authors", "noise.sigma=[0.0,0.3]", "tracking.position_gain=10.0"):
+                    "noise.process=authors", "noise.sigma=[0.0,0.3]", "tracking.position_gain=10.0", "clock=false"):
         assert setting in command
+    # A run with the episode clock reads a buffer whose observations carry it.
+    buffer, command = run_queue.demo_buffer_command(run_queue.arm_config("stack_quick_clock", []), tmp_path)
+    assert buffer.parent.name.endswith("_clock") and "clock=true" in command
     assert run_queue.demo_buffer_command(run_queue.arm_config("push_baseline", []), tmp_path) is None
     # Another tracking gain is another buffer (stack_curriculum's stiffer tracking).
     buffer, command = run_queue.demo_buffer_command(run_queue.arm_config("stack_curriculum", []), tmp_path)

@@ -94,11 +94,13 @@ def demo_buffer_command(cfg, root: Path) -> tuple[Path, list[str]] | None:
     default = Tracking().as_dict()
     name += "".join(f"_{key}{value:g}" if key != "position_gain" else f"_p{value:g}"
                     for key, value in tracking.as_dict().items() if value != default[key])
+    clock = bool(cfg.env.get("clock", False))
+    name += "_clock" if clock else ""
     out = root / "demo_buffers" / name
     command = [
         sys.executable, str(SCRIPTS_DIR / "augment_demo.py"), f"task={cfg.env.task}", source,
         f"n_episodes={demo.n_episodes}", f"gripper_action_scale={cfg.env.gripper_action_scale}",
-        f"redraw_solved_starts={cfg.env.redraw_solved_starts}", f"noise.process={noise.process}",
+        f"redraw_solved_starts={cfg.env.redraw_solved_starts}", f"clock={str(clock).lower()}", f"noise.process={noise.process}",
         f"noise.sigma=[{noise.sigma[0]},{noise.sigma[1]}]", f"noise.theta=[{noise.theta[0]},{noise.theta[1]}]",
         *(f"tracking.{key}={str(value).lower()}" for key, value in tracking.as_dict().items()),
         "seed=0", "preview.video_episodes=0", f"out_dir={out}",
