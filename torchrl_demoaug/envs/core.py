@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from torchrl_demoaug.envs.layout import (
@@ -23,7 +22,7 @@ from torchrl_demoaug.envs.layout import (
 from torchrl_demoaug.robot import ACTION_DIM, EE_SITE, Panda
 from torchrl_demoaug.sim import build_model, make_worlds
 from torchrl_demoaug.sim.addressing import as_index
-from torchrl_demoaug.sim.mjcf import ROBOT_PREFIX
+from torchrl_demoaug.sim.modders import ActionPerturbation, BlockSensing, PhysicsModder
 from torchrl_demoaug.sim.randomization import Randomization, WorldDraw, draw
 from torchrl_demoaug.sim.rotations import mat_to_euler
 from torchrl_demoaug.tasks import Task
@@ -94,12 +93,7 @@ class TaskSimulation:
         self.clock = clock
         self.backend = backend
         self.randomization = Randomization.from_config(randomization)
-        # Decided once: step and observe are the hot path, and the flags are derived from every range.
-        self._randomized = not self.randomization.is_none
-        self._delays_actions = self.randomization.latency
-        self._scales_reach = self.randomization.action_gain_scale != (1.0, 1.0)
-        self._carries_motion = self.randomization.action_momentum != (0.0, 0.0)
-        self._senses = self.randomization.sensing
+        self._randomized = not self.randomization.is_none  # decided once: step and observe are the hot path
         self.num_worlds = num_worlds
         model = build_model(task.objects, task.targets)
         self.model = model
@@ -139,14 +133,14 @@ class TaskSimulation:
             # Streams of their own, so the task's start and goal draws are the same with and without
             # randomisation: per world for the episode parameters, one for the per-step sensing noise.
             self.randomization_rngs = [np.random.default_rng(child.spawn(1)[0]) for child in children]
-            self._sensing_rng = np.random.default_rng(root.spawn(1)[0])
+            self.block_sensing.rng = np.random.default_rng(root.spawn(1)[0])
 
     def random_state(self) -> dict:
         """Where every random stream stands (NumPy bit-generator states), for a checkpoint."""
         state = {"worlds": [rng.bit_generator.state for rng in self.rngs]}
         if self._randomized:
             state["randomization"] = [rng.bit_generator.state for rng in self.randomization_rngs]
-            state["sensing"] = self._sensing_rng.bit_generator.state
+            state["sensing"] = self.block_sensing.random_state()
         return state
 
     def load_random_state(self, state: dict) -> None:
@@ -161,105 +155,25 @@ class TaskSimulation:
         if self._randomized:
             for rng, saved in zip(self.randomization_rngs, state["randomization"]):
                 rng.bit_generator.state = saved
-            self._sensing_rng.bit_generator.state = state["sensing"]
+            self.block_sensing.load_random_state(state["sensing"])
 
-    # -- domain randomisation ---------------------------------------------------------
+    # -- domain randomisation (applied by sim/modders.py) --------------------------------
     def _setup_randomization(self) -> None:
-        r, model, n = self.randomization, self.model, self.num_worlds
+        """The appliers of the randomisation's active parts; None where it leaves them alone."""
+        r, n = self.randomization, self.num_worlds
         self.draws: list[WorldDraw | None] = [None] * n
+        self.physics_modder: PhysicsModder | None = None
+        self.action_perturbation: ActionPerturbation | None = None
+        self.block_sensing: BlockSensing | None = None
         if r.is_none:
             return
         if r.physics:
             self.worlds.use_own_models()
-        self._table_geom = model.geom("table").id
-        self._cube_geoms = np.array([model.geom(f"{o.name}/geom").id for o in self.task.objects], dtype=int)
-        self._cube_bodies = np.array([model.body(f"{o.name}/cube").id for o in self.task.objects], dtype=int)
-        self._pad_geoms = np.array([model.geom(ROBOT_PREFIX + p).id for p in ("left_pad", "right_pad")])
-        arm = self.robot.arm_actuators
-        self._nominal = {
-            "table_pos": model.geom_pos[self._table_geom].copy(),
-            "table_friction": model.geom_friction[self._table_geom].copy(),
-            "cube_friction": model.geom_friction[self._cube_geoms].copy(),
-            "pad_friction": model.geom_friction[self._pad_geoms].copy(),
-            "cube_size": model.geom_size[self._cube_geoms].copy(),
-            "cube_rbound": model.geom_rbound[self._cube_geoms].copy(),
-            "cube_aabb": model.geom_aabb[self._cube_geoms].copy(),
-            "cube_mass": model.body_mass[self._cube_bodies].copy(),
-            "cube_inertia": model.body_inertia[self._cube_bodies].copy(),
-            "kp": model.actuator_gainprm[arm, 0].copy(),
-            "bias_kp": model.actuator_biasprm[arm, 1].copy(),
-            "bias_kv": model.actuator_biasprm[arm, 2].copy(),
-        }
-        self.action_latency = np.zeros(n, dtype=np.int64)
-        self._reach_scale = np.ones((n, 3))
-        self._momentum = np.zeros((n, 3))
-        self._last_motion = np.zeros((n, 3))  # the displacement command that took effect last step
-        self._action_history = np.zeros((r.action_latency[1] + 1, n, ACTION_DIM))
-        self._obs_position_noise = np.zeros(n)
-        self._obs_angle_noise = np.zeros(n)
-        self._obs_dropout = np.zeros(n)
-        self._reported_blocks = np.zeros((n, len(self.task.objects), OBJECT_OBS_DIM))
-        self._fresh = np.ones(n, dtype=bool)
-
-    def _randomize_world(self, i: int, object_starts: np.ndarray) -> np.ndarray:
-        """Draw world ``i``'s parameters for a new episode and write them into its model; returns
-        the block starts moved onto the (randomised) table with the (randomised) cube size."""
-        r = self.randomization
-        d = draw(r, self.randomization_rngs[i], len(self.task.objects))
-        self.draws[i] = d
-        if r.physics:
-            m, nom = self.worlds.models[i], self._nominal
-            m.geom_friction[self._table_geom, 0] = d.cube_table_friction
-            m.geom_friction[self._cube_geoms, 0] = d.cube_table_friction
-            m.geom_friction[self._pad_geoms, 0] = d.finger_cube_friction
-            s = d.cube_size_scale
-            m.geom_size[self._cube_geoms] = nom["cube_size"] * s
-            m.geom_rbound[self._cube_geoms] = nom["cube_rbound"] * s
-            m.geom_aabb[self._cube_geoms] = nom["cube_aabb"] * s
-            mass = nom["cube_mass"] * d.cube_mass_scale
-            m.body_mass[self._cube_bodies] = mass
-            m.body_inertia[self._cube_bodies] = nom["cube_inertia"] * (d.cube_mass_scale * s**2)[:, None]
-            arm = self.robot.arm_actuators
-            m.actuator_gainprm[arm, 0] = nom["kp"] * d.actuator_gain_scale
-            m.actuator_biasprm[arm, 1] = nom["bias_kp"] * d.actuator_gain_scale
-            m.actuator_biasprm[arm, 2] = nom["bias_kv"] * d.actuator_damping_scale
-            m.geom_pos[self._table_geom] = nom["table_pos"] + (0.0, 0.0, d.table_height_offset)
-            if len(self._cube_bodies):
-                # Masses changed: refresh the derived constants (subtree masses, inverse weights).
-                mujoco.mj_setConst(m, self.worlds.datas[i])
-            object_starts = np.array(object_starts, dtype=np.float64)
-            object_starts[:, 2] = object_starts[:, 2] * s + d.table_height_offset
-        self.action_latency[i] = d.action_latency
-        self._reach_scale[i] = d.action_gain_scale
-        self._momentum[i] = d.action_momentum
-        self._last_motion[i] = 0.0
-        self._action_history[:, i] = 0.0
-        self._obs_position_noise[i] = d.obs_position_noise
-        self._obs_angle_noise[i] = d.obs_angle_noise
-        self._obs_dropout[i] = d.obs_dropout
-        self._fresh[i] = True
-        return object_starts
-
-    def _delay(self, action: np.ndarray) -> np.ndarray:
-        """The actions that take effect now: world i's from ``action_latency[i]`` steps ago (zero
-        before its episode had that many)."""
-        history = self._action_history
-        history[1:] = history[:-1].copy()
-        history[0] = action
-        return history[self.action_latency, np.arange(self.num_worlds)]
-
-    def _sense(self, blocks: np.ndarray) -> np.ndarray:
-        """Observed blocks ``[N, n_obj, OBJECT_OBS_DIM]``: noisy positions and angles, dropped blocks held."""
-        rng, n, k = self._sensing_rng, self.num_worlds, blocks.shape[1]
-        noise = rng.standard_normal((n, k, 6))
-        blocks[..., BLOCK_POSITION] += noise[..., :3] * self._obs_position_noise[:, None, None]
-        euler = blocks[..., BLOCK_EULER] + noise[..., 3:] * self._obs_angle_noise[:, None, None]
-        blocks[..., BLOCK_EULER] = (euler + np.pi) % (2 * np.pi) - np.pi
-        dropped = (rng.random((n, k)) < self._obs_dropout[:, None]) & ~self._fresh[:, None]
-        blocks[dropped] = self._reported_blocks[dropped]
-        self._reported_blocks[:] = blocks
-        self._fresh[:] = False
-        return blocks
+            self.physics_modder = PhysicsModder(self.model, [o.name for o in self.task.objects], self.robot.arm_actuators)
+        if ActionPerturbation.changes_actions(r):
+            self.action_perturbation = ActionPerturbation(r, n, ACTION_DIM)
+        # Whatever the sensing ranges: it holds the sensing stream, part of every randomised random_state().
+        self.block_sensing = BlockSensing(r, n, len(self.task.objects), OBJECT_OBS_DIM, BLOCK_POSITION, BLOCK_EULER)
 
     # -- episodes ---------------------------------------------------------------
     def reset(self, mask: np.ndarray | None = None) -> Observation:
@@ -274,7 +188,12 @@ class TaskSimulation:
         and goals ``[n_targets, 3]``. With randomisation the world's parameters are drawn anew and
         the blocks' heights follow the drawn table height and cube size."""
         if self._randomized:
-            object_starts = self._randomize_world(i, object_starts)
+            d = self.draws[i] = draw(self.randomization, self.randomization_rngs[i], len(self.task.objects))
+            if self.physics_modder is not None:
+                object_starts = self.physics_modder.apply(self.worlds.models[i], self.worlds.datas[i], d, object_starts)
+            if self.action_perturbation is not None:
+                self.action_perturbation.new_episode(i, d)
+            self.block_sensing.new_episode(i, d)
         qpos, ctrl = self._template_qpos.copy(), self._template_ctrl
         if self._randomized and self.draws[i].start_gripper_width is not None:
             ctrl = ctrl.copy()
@@ -302,14 +221,8 @@ class TaskSimulation:
             )
         # Clipped by hand: np.clip's dispatch costs more than the two ufuncs on a few rows.
         action = np.minimum(np.maximum(action, -1.0), 1.0)
-        if self._delays_actions:
-            action = self._delay(action)
-        if self._carries_motion:
-            motion = self._momentum * self._last_motion + (1.0 - self._momentum) * action[:, :3]
-            self._last_motion[:] = motion
-            action = np.concatenate([motion, action[:, 3:]], axis=1)
-        if self._scales_reach:
-            action = np.concatenate([action[:, :3] * self._reach_scale, action[:, 3:]], axis=1)
+        if self.action_perturbation is not None:
+            action = self.action_perturbation(action)
         w = self.worlds
         self._ctrl[:] = self._template_ctrl
         self.robot.control(action, w.qpos, w.site_pos, w.site_mat, w.site_jac, self._ctrl)
@@ -346,8 +259,8 @@ class TaskSimulation:
         orientation = w.body_mat  # the blocks' [N, n_obj, 3, 3]
         angular = (orientation @ block_qvel[..., 3:, None])[..., 0]
         blocks = pack_block(positions, mat_to_euler(orientation), block_qvel[..., :3], angular)
-        if self._senses and blocks.shape[1]:
-            blocks = self._sense(blocks)
+        if self.block_sensing is not None:
+            blocks = self.block_sensing(blocks)
         observation = pack_observation(
             w.site_pos, robot.ee_velocity(w.site_jac, w.qvel), robot.gripper_width(w.qpos), blocks
         )

@@ -6,7 +6,7 @@ offset, noise or latency, ``None`` for a friction) is left alone. The preset
 ``none`` leaves everything alone, and then the simulation is bit-identical to
 one built without randomisation.
 
-``TaskSimulation(..., randomization=...)`` applies it (envs/core.py):
+``TaskSimulation(..., randomization=...)`` (envs/core.py) draws it and sim/modders.py applies it:
 
 - physics, at each episode start of a world, drawn uniformly from the world's
   own stream (one per world, spawned from the seed; independent of the task's

@@ -55,8 +55,8 @@ _UNSTABLE_OVERFLOWS = int(
 # and random actions, read after every control step); about three times that, so no world overflows.
 CONTACTS_PER_WORLD = 64
 CONSTRAINTS_PER_WORLD = 256
-# The model fields that differ between worlds after use_own_models(): what TaskSimulation's physics
-# randomisation writes (envs/core.py) and what its mj_setConst derives from them, leaving out what only
+# The model fields that differ between worlds after use_own_models(): what the physics randomisation
+# writes (sim/modders.py PhysicsModder) and what its mj_setConst derives from them, leaving out what only
 # rendering or sleeping reads. Each has a world dimension in MuJoCo Warp's Model.
 PER_WORLD_FIELDS = (
     "geom_friction", "geom_size", "geom_rbound", "geom_aabb", "geom_pos",
