@@ -27,13 +27,13 @@ from tqdm import tqdm
 from torchrl_demoaug.demos.augment import DemoAugmenter, save_demo_buffer
 from torchrl_demoaug.demos.format import Demonstration, load
 from torchrl_demoaug.demos.noise import NoiseRanges
-from torchrl_demoaug.demos.nonhuman import agent_demonstration
 from torchrl_demoaug.demos.oculus import import_oculus, load_shipped
 from torchrl_demoaug.demos.preview import plot_paths, write_video
 from torchrl_demoaug.demos.recordings import DEFAULT_DEMO_FOR_TASK, SHIPPED_DEMOS
 from torchrl_demoaug.demos.tracking import Tracking
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.errors import one_line_errors
+from torchrl_demoaug.learner.demo_sources import agent_demonstration
 from torchrl_demoaug.tasks import make_task
 
 CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 import torch
 
-from torchrl_demoaug.demos.nonhuman import agent_demonstration, oracle_demonstration, recording_scene
+from torchrl_demoaug.demos.nonhuman import oracle_demonstration, recording_scene
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.learner import checkpoint
+from torchrl_demoaug.learner.demo_sources import agent_demonstration
 from torchrl_demoaug.oracles import ScriptedPolicy
 from torchrl_demoaug.tasks import make_task
 

@@ -1,7 +1,8 @@
 """Demonstrations made by a policy instead of a person (the paper's "non-human demo" ablation).
 
-The policy (the scripted oracle, or a trained agent's deterministic actor: the
-paper's non-human buffer was "created by trained agent") runs one episode in
+The policy (the scripted oracle here, or a trained agent's deterministic actor:
+the paper's non-human buffer was "created by trained agent"; the learner opens
+the run, learner/demo_sources.py ``agent_demonstration``) runs one episode in
 the scene the VR recordings were made in, so the
 converted demonstration has the same well-conditioned start-goal spans as
 the human one (a start and goal that nearly coincide on an axis would leave
@@ -10,12 +11,9 @@ the augmentation nothing to scale).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
-import torch
 from tensordict import TensorDict
 
 from torchrl_demoaug.demos.augment import stack_episodes
@@ -93,49 +91,3 @@ def _scripted(sim: TaskSimulation) -> Policy:
 def oracle_demonstration(task: str) -> Demonstration:
     """The scripted oracle's episode in the recording scene, as a Demonstration."""
     return policy_demonstration(task, _scripted, {"kind": "scripted_oracle"})
-
-
-def _run_commit(run_dir: Path) -> str | None:
-    """The git commit the run's last segment ran (its provenance.json), if it has one."""
-    provenance = run_dir / "provenance.json"
-    if not provenance.is_file():
-        return None
-    segments = json.loads(provenance.read_text()).get("segments") or [{}]
-    return segments[-1].get("git_commit")
-
-
-def agent_demonstration(task: str, run_dir: str | Path, gripper_action_scale: float) -> Demonstration:
-    """A trained agent's deterministic episode in the recording scene, as a Demonstration.
-
-    ``run_dir``: a training run (its last checkpoint's actor is used). The run
-    must be of ``task`` and have stepped its env at ``gripper_action_scale``
-    (its actions mean that scale). The demonstration's source names the run,
-    its epoch and its commit, so the buffer made from it can be traced back.
-    """
-    from torchrl_demoaug.learner.checkpoint import load_run_policy  # the learner imports this package
-
-    run_dir = Path(run_dir).expanduser()
-    policy, config, epoch = load_run_policy(run_dir)
-    run_task, run_scale = config["env"]["task"], config["env"].get("gripper_action_scale", 1.0)
-    if run_task != task:
-        raise ValueError(f"{run_dir} is a {run_task!r} run: its agent cannot demonstrate {task!r}")
-    if run_scale != gripper_action_scale:
-        raise ValueError(
-            f"{run_dir} trained at gripper_action_scale {run_scale:g}, this demonstration is for "
-            f"{gripper_action_scale:g}: the agent's gripper actions would mean something else"
-        )
-
-    def make_policy(sim: TaskSimulation) -> Policy:
-        def act(obs: Observation) -> np.ndarray:
-            td = TensorDict(
-                observation=torch.from_numpy(obs.observation),
-                desired_goal=torch.from_numpy(obs.desired_goal),
-                batch_size=[1],
-            )
-            with torch.no_grad():
-                return policy(td)["action"].numpy()
-
-        return act
-
-    source = {"kind": "trained_agent", "run": str(run_dir), "epoch": int(epoch), "git_commit": _run_commit(run_dir)}
-    return policy_demonstration(task, make_policy, source, gripper_action_scale, config["env"].get("clock", False))

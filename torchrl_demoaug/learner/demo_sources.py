@@ -14,22 +14,25 @@
 
 from __future__ import annotations
 
+import json
 import logging
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import torch
 from tensordict import TensorDict, TensorDictBase
 from tqdm import tqdm
 
 from torchrl_demoaug.demos import format as demo_format
 from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, load_demo_buffer, stack_episodes
 from torchrl_demoaug.demos.noise import NoiseRanges
-from torchrl_demoaug.demos.nonhuman import agent_demonstration, oracle_demonstration
+from torchrl_demoaug.demos.nonhuman import Policy, oracle_demonstration, policy_demonstration
 from torchrl_demoaug.demos.oculus import load_shipped
 from torchrl_demoaug.demos.recordings import SHIPPED_DEMOS
 from torchrl_demoaug.demos.tracking import Tracking
-from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.envs.core import Observation, TaskSimulation
+from torchrl_demoaug.learner import checkpoint
 
 SOURCES = ("none", "human", "non_human", "no_augmentation", "generated_successes")
 MakeSimulation = Callable[[int, int], TaskSimulation]  # (num_worlds, seed) -> the training task's simulation
@@ -48,6 +51,50 @@ def load_demonstration(name_or_path: str, task: str) -> demo_format.Demonstratio
             f"pick a demo of this task (shipped: {', '.join(SHIPPED_DEMOS)}) or change env"
         )
     return demo
+
+
+def _run_commit(run_dir: Path) -> str | None:
+    """The git commit the run's last segment ran (its provenance.json), if it has one."""
+    provenance = run_dir / "provenance.json"
+    if not provenance.is_file():
+        return None
+    segments = json.loads(provenance.read_text()).get("segments") or [{}]
+    return segments[-1].get("git_commit")
+
+
+def agent_demonstration(task: str, run_dir: str | Path, gripper_action_scale: float) -> demo_format.Demonstration:
+    """A trained agent's deterministic episode in the recording scene, as a Demonstration.
+
+    ``run_dir``: a training run (its last checkpoint's actor is used). The run
+    must be of ``task`` and have stepped its env at ``gripper_action_scale``
+    (its actions mean that scale). The demonstration's source names the run,
+    its epoch and its commit, so the buffer made from it can be traced back.
+    """
+    run_dir = Path(run_dir).expanduser()
+    policy, config, epoch = checkpoint.load_run_policy(run_dir)
+    run_task, run_scale = config["env"]["task"], config["env"].get("gripper_action_scale", 1.0)
+    if run_task != task:
+        raise ValueError(f"{run_dir} is a {run_task!r} run: its agent cannot demonstrate {task!r}")
+    if run_scale != gripper_action_scale:
+        raise ValueError(
+            f"{run_dir} trained at gripper_action_scale {run_scale:g}, this demonstration is for "
+            f"{gripper_action_scale:g}: the agent's gripper actions would mean something else"
+        )
+
+    def make_policy(sim: TaskSimulation) -> Policy:
+        def act(obs: Observation) -> np.ndarray:
+            td = TensorDict(
+                observation=torch.from_numpy(obs.observation),
+                desired_goal=torch.from_numpy(obs.desired_goal),
+                batch_size=[1],
+            )
+            with torch.no_grad():
+                return policy(td)["action"].numpy()
+
+        return act
+
+    source = {"kind": "trained_agent", "run": str(run_dir), "epoch": int(epoch), "git_commit": _run_commit(run_dir)}
+    return policy_demonstration(task, make_policy, source, gripper_action_scale, config["env"].get("clock", False))
 
 
 def tracking_of(cfg) -> Tracking:
