@@ -8,6 +8,7 @@ from torchrl_demoaug.demos.augment import (
     MAX_SCALE,
     DemoAugmenter,
     DemoFollower,
+    augmenter_for,
     axis_maps,
     generate,
     load_demo_buffer,
@@ -294,6 +295,32 @@ def test_generate_raises_when_attempts_run_out():
     with pytest.raises(RuntimeError, match="only 0 of 1 successful episodes after 2 attempts"):
         generate(sim, demo, 1, max_attempts=2, seed=0)
     sim.close()
+
+
+def test_attempt_runs_whole_batches_and_draws_as_the_loop_over_run_batch_does():
+    demo = load_shipped("push_pickup")
+    batches = []
+    with augmenter_for(demo, num_worlds=4, seed=5, gripper_action_scale=0.3, noise=NoiseRanges(process="authors"),
+                       redraw_solved_starts=True) as augmenter:
+        with pytest.raises(ZeroDivisionError, match="no augmentation attempt"):
+            _ = augmenter.success_share
+        with pytest.raises(ValueError, match="n must be >= 1"):
+            augmenter.attempt(0)
+        share = augmenter.attempt(6, lambda episodes, success: batches.append((episodes["action"], success)))
+        assert augmenter.attempts == 8 and len(batches) == 2  # whole batches of 4 until at least 6
+        assert share == augmenter.success_share == augmenter.successes / augmenter.attempts
+        assert augmenter.successes == sum(int(success.sum()) for _, success in batches)
+        assert augmenter.attempt(8) == share and augmenter.attempts == 8  # already made: no batch
+        assert augmenter.sim.task.redraw_solved_starts and augmenter.sim.robot.gripper_action_scale == 0.3
+    # The same settings built by hand and run by the loop draw the same episodes.
+    sim = TaskSimulation(make_task(demo.task, redraw_solved_starts=True), 4, 5, gripper_action_scale=0.3)
+    looped = DemoAugmenter(sim, demo, NoiseRanges(process="authors"), seed=5)
+    for actions, success in batches:
+        episodes, again = looped.run_batch()
+        torch.testing.assert_close(episodes["action"], actions, rtol=0, atol=0)
+        np.testing.assert_array_equal(again, success)
+    sim.close()
+    assert (looped.attempts, looped.successes) == (augmenter.attempts, augmenter.successes)
 
 
 def test_wrong_task_demo_is_refused():

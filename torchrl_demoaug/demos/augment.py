@@ -12,7 +12,8 @@ differs from the authors' code.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 import numpy as np
 import torch
@@ -28,6 +29,7 @@ from torchrl_demoaug.demos.tracking import GRIPPER_DELAY_STEPS, PAPER_TRACKING, 
 from torchrl_demoaug.envs.core import Observation, TaskSimulation
 from torchrl_demoaug.envs.layout import block_position, block_tilt, ee_position
 from torchrl_demoaug.robot import ACTION_DIM
+from torchrl_demoaug.tasks import make_task
 
 __all__ = [
     "MAX_SCALE",
@@ -36,6 +38,7 @@ __all__ = [
     "NoiseRanges",
     "OUNoise",
     "Tracking",
+    "augmenter_for",
     "axis_maps",
     "episode_to_demonstration",
     "generate",
@@ -370,6 +373,36 @@ class DemoAugmenter:
         self.batch_reasons[~success] = reasons
         return stack_episodes(observations, actions, rewards), success
 
+    @property
+    def success_share(self) -> float:
+        """``successes / attempts`` over every batch run so far.
+
+        Raises ZeroDivisionError (with a message saying so) before any attempt: a share of nothing
+        is not a number, and a silent nan would print as one in a table.
+        """
+        if self.attempts == 0:
+            raise ZeroDivisionError("no augmentation attempt made yet: the success share is undefined")
+        return self.successes / self.attempts
+
+    def attempt(
+        self, n: int, each_batch: Callable[[TensorDict, np.ndarray], None] | None = None
+    ) -> float:
+        """Run whole batches until at least ``n`` attempts have been made; returns ``success_share``.
+
+        ``n`` counts every attempt of this augmenter, those made before the call included, so on a new
+        augmenter this runs ``ceil(n / num_worlds)`` batches (none if ``n`` attempts are already made).
+        ``each_batch(episodes, success)`` is called with what each batch's ``run_batch`` returns
+        (``batch_reasons`` then holds that batch's reasons). The draws are exactly those of
+        ``while self.attempts < n: self.run_batch()``.
+        """
+        if n < 1:
+            raise ValueError(f"n must be >= 1, got {n}")
+        while self.attempts < n:
+            episodes, success = self.run_batch()
+            if each_batch is not None:
+                each_batch(episodes, success)
+        return self.success_share
+
     def _reset_all(self) -> Observation:
         """Start every world with the task's draw of starts and goals, rounded to float32.
 
@@ -428,6 +461,36 @@ class DemoAugmenter:
             "successes": self.successes,
             "failures": self.failures.as_dict(),
         }
+
+
+@contextmanager
+def augmenter_for(
+    demo: Demonstration,
+    *,
+    num_worlds: int = 64,
+    seed: int | None = 0,
+    gripper_action_scale: float = 1.0,
+    noise: NoiseRanges = AUTHORS_NOISE,
+    tracking: Tracking = PAPER_TRACKING,
+    redraw_solved_starts: bool = False,
+    num_threads: int | None = None,
+) -> Iterator[DemoAugmenter]:
+    """A DemoAugmenter of ``demo`` in its own simulation of ``demo.task``, closed on leaving the block.
+
+    The simulation (``num_worlds``, ``seed``, ``gripper_action_scale``, ``num_threads``, the task with
+    ``redraw_solved_starts``) and the augmenter (``noise``, ``tracking``, the same ``seed``) are built
+    as ``TaskSimulation(make_task(...), ...)`` then ``DemoAugmenter(sim, demo, ...)`` would be. The
+    augmenter's counts stay readable after the block::
+
+        with augmenter_for(demo, gripper_action_scale=0.3, noise=NoiseRanges(process="authors")) as augmenter:
+            share = augmenter.attempt(256)
+    """
+    sim = TaskSimulation(make_task(demo.task, redraw_solved_starts=redraw_solved_starts), num_worlds, seed,
+                         num_threads, gripper_action_scale)
+    try:
+        yield DemoAugmenter(sim, demo, noise, seed=seed, tracking=tracking)
+    finally:
+        sim.close()
 
 
 def stack_episodes(observations: list[Observation], actions: np.ndarray, rewards: np.ndarray) -> TensorDict:
