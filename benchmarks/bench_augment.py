@@ -26,10 +26,11 @@ import os
 import platform
 import statistics
 import time
+from functools import partial
 
 import numpy as np
 
-from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower
+from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, augmenter_for
 from torchrl_demoaug.demos.format import DemoFormatError
 from torchrl_demoaug.demos.noise import DEFAULT_OU_DT, NoiseRanges
 from torchrl_demoaug.demos.oculus import import_oculus, load_shipped
@@ -62,6 +63,19 @@ def _share(won: np.ndarray, where: np.ndarray) -> str:
     return f"{won[where].mean():.3f}" if where.any() else "-"
 
 
+def _note_top_block(in_way: list, won: list, episodes, success: np.ndarray) -> None:
+    """stack: per attempt of a batch, whether the top block started in the bottom block's way (within
+    CLEARANCE of its carry path), on its goal, beside its start (into ``in_way``), and its success (into ``won``)."""
+    first = episodes["achieved_goal"][:, 0].numpy().reshape(-1, 2, 3)
+    goal = episodes["desired_goal"][:, 0].numpy().reshape(-1, 2, 3)
+    top, bottom_start, bottom_goal = first[:, 1, :2], first[:, 0, :2], goal[:, 0, :2]
+    on_goal = np.linalg.norm(top - bottom_goal, axis=-1) < NEAR_END
+    at_start = ~on_goal & (np.linalg.norm(top - bottom_start, axis=-1) < NEAR_END)
+    blocked = _distance_to_segment(top, bottom_start, bottom_goal) < CLEARANCE
+    in_way.append(np.stack([blocked, on_goal, at_start], axis=-1))
+    won.append(success)
+
+
 def success_shares(demos: list[str], attempts: int, num_worlds: int, seed: int, levels: dict = NOISE_LEVELS) -> None:
     print("| demo | noise | attempts | success share | failed attempts by reason (demos/failures.py) |")
     print("|---|---|---|---|---|")
@@ -69,22 +83,10 @@ def success_shares(demos: list[str], attempts: int, num_worlds: int, seed: int, 
     for name in demos:
         demo = load_shipped(name)
         for level, ranges in levels.items():
-            sim = TaskSimulation(make_task(demo.task), num_worlds=num_worlds, seed=seed)
-            augmenter = DemoAugmenter(sim, demo, ranges, seed=seed)
             in_way, won = [], []
-            while augmenter.attempts < attempts:
-                episodes, success = augmenter.run_batch()
-                if demo.task == "stack":
-                    first = episodes["achieved_goal"][:, 0].numpy().reshape(-1, 2, 3)
-                    goal = episodes["desired_goal"][:, 0].numpy().reshape(-1, 2, 3)
-                    top, bottom_start, bottom_goal = first[:, 1, :2], first[:, 0, :2], goal[:, 0, :2]
-                    on_goal = np.linalg.norm(top - bottom_goal, axis=-1) < NEAR_END
-                    at_start = ~on_goal & (np.linalg.norm(top - bottom_start, axis=-1) < NEAR_END)
-                    blocked = _distance_to_segment(top, bottom_start, bottom_goal) < CLEARANCE
-                    in_way.append(np.stack([blocked, on_goal, at_start], axis=-1))
-                    won.append(success)
-            sim.close()
-            share = augmenter.successes / augmenter.attempts
+            note = partial(_note_top_block, in_way, won) if demo.task == "stack" else None
+            with augmenter_for(demo, num_worlds=num_worlds, seed=seed, noise=ranges) as augmenter:
+                share = augmenter.attempt(attempts, note)
             print(f"| {name} | {level} | {augmenter.attempts} | {share:.3f} | {augmenter.failures.summary() or '-'} |", flush=True)
             if in_way:
                 (blocked, on_goal, at_start), won = np.concatenate(in_way).T, np.concatenate(won)
@@ -122,15 +124,9 @@ def tracking_variants(demos: list[str], attempts: int, num_worlds: int, seed: in
             if label == "authors' z offsets" and offset == recording.z_offset:
                 continue  # the project keeps the authors' offset for this recording
             demo = import_oculus(recording.path, recording.task, recording.style, z_offset=offset)
-            sim = TaskSimulation(make_task(demo.task), num_worlds=num_worlds, seed=seed)
-            augmenter = DemoAugmenter(sim, demo, NoiseRanges(), seed=seed, tracking=tracking)
-            while augmenter.attempts < attempts:
-                augmenter.run_batch()
-            sim.close()
-            print(
-                f"| {name} | {label} | {augmenter.attempts} | {augmenter.successes / augmenter.attempts:.3f} |",
-                flush=True,
-            )
+            with augmenter_for(demo, num_worlds=num_worlds, seed=seed, noise=NoiseRanges(), tracking=tracking) as augmenter:
+                share = augmenter.attempt(attempts)
+            print(f"| {name} | {label} | {augmenter.attempts} | {share:.3f} |", flush=True)
     print()
 
 
@@ -149,11 +145,10 @@ PATH_OPTIONS = (
 def augment_at_paper_settings(demo, options: dict, attempts: int, num_worlds: int, seed: int) -> DemoAugmenter:
     """At least ``attempts`` augmentation attempts of ``demo`` with the tracking ``options``, at the
     paper presets' settings (gripper scale 0.3, redrawn solved starts, the authors' noise)."""
-    sim = TaskSimulation(make_task(demo.task, redraw_solved_starts=True), num_worlds, seed, gripper_action_scale=0.3)
-    augmenter = DemoAugmenter(sim, demo, NoiseRanges(process="authors"), seed=seed, tracking=Tracking(**options))
-    while augmenter.attempts < attempts:
-        augmenter.run_batch()
-    sim.close()
+    with augmenter_for(demo, num_worlds=num_worlds, seed=seed, gripper_action_scale=0.3,
+                       noise=NoiseRanges(process="authors"), tracking=Tracking(**options),
+                       redraw_solved_starts=True) as augmenter:
+        augmenter.attempt(attempts)
     return augmenter
 
 
@@ -170,7 +165,7 @@ def path_options(demos: list[str], attempts: int, num_worlds: int, seed: int) ->
                 continue
             options |= added
             augmenter = augment_at_paper_settings(demo, options, attempts, num_worlds, seed)
-            print(f"| {name} | {label} | {augmenter.attempts} | {augmenter.successes / augmenter.attempts:.3f} | "
+            print(f"| {name} | {label} | {augmenter.attempts} | {augmenter.success_share:.3f} | "
                   f"{augmenter.failures.summary() or '-'} |", flush=True)
     print()
 
@@ -197,7 +192,7 @@ def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int) -> N
         shares = []
         for options in ({}, all_options):
             augmenter = augment_at_paper_settings(demo, options, attempts, num_worlds, seed)
-            shares.append(augmenter.successes / augmenter.attempts)
+            shares.append(augmenter.success_share)
         style = f" ({demo.source['style']})" if demo.source.get("style") else ""
         print(f"| {name} | {demo.task}{style} | {shares[0]:.3f} | {shares[1]:.3f} | {augmenter.failures.summary() or '-'} |",
               flush=True)
@@ -257,12 +252,10 @@ def speed(worlds: list[int], n_success: int, repeats: int, seed: int) -> None:
     for n in worlds:
         rates, attempt_rates, raw = [], [], []
         for r in range(repeats):
-            sim = TaskSimulation(make_task("pick_and_place"), num_worlds=n, seed=seed + r)
-            augmenter = DemoAugmenter(sim, demo, NoiseRanges(), seed=seed + r)
-            start = time.perf_counter()
-            augmenter.collect(n_success)
-            elapsed = time.perf_counter() - start
-            sim.close()
+            with augmenter_for(demo, num_worlds=n, seed=seed + r, noise=NoiseRanges()) as augmenter:
+                start = time.perf_counter()
+                augmenter.collect(n_success)
+                elapsed = time.perf_counter() - start
             rates.append(augmenter.successes / elapsed)
             attempt_rates.append(augmenter.attempts / elapsed)
             raw.append(env_steps_per_second("pick_and_place", n))

@@ -15,13 +15,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from torchrl_demoaug.demos.augment import DemoAugmenter
+from torchrl_demoaug.demos.augment import augmenter_for
 from torchrl_demoaug.demos.format import DemoFormatError, Demonstration
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.oculus import import_oculus
 from torchrl_demoaug.demos.recordings import SHIPPED_DEMOS
-from torchrl_demoaug.envs.core import TaskSimulation
-from torchrl_demoaug.tasks import make_task
 
 UNSEEN_DIR = Path(__file__).resolve().parents[1] / "tests" / "data" / "oculus_unseen"
 # file -> task the motion shows (tests/data/oculus_unseen/README.md); None: of no task (refused).
@@ -39,12 +37,9 @@ SETTINGS = {"training": (0.3, "authors"), "defaults": (1.0, "euler")}
 
 def success_share(demo: Demonstration, scale: float, process: str, attempts: int, seed: int = 0) -> float:
     """Successful attempts / attempts, as benchmarks/parity_checks.py's augmentation() measures it."""
-    sim = TaskSimulation(make_task(demo.task), num_worlds=64, seed=seed, gripper_action_scale=scale)
-    augmenter = DemoAugmenter(sim, demo, NoiseRanges(process=process), seed=seed)
-    while augmenter.attempts < attempts:
-        augmenter.run_batch()
-    sim.close()
-    return augmenter.successes / augmenter.attempts
+    with augmenter_for(demo, num_worlds=64, seed=seed, gripper_action_scale=scale,
+                       noise=NoiseRanges(process=process)) as augmenter:
+        return augmenter.attempt(attempts)
 
 
 def describe(demo: Demonstration) -> str:

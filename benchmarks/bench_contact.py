@@ -49,7 +49,7 @@ from collections.abc import Iterator
 import mujoco
 import numpy as np
 
-from torchrl_demoaug.demos.augment import DemoAugmenter
+from torchrl_demoaug.demos.augment import augmenter_for
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.oculus import load_shipped
 from torchrl_demoaug.envs.core import CONTROL_PERIOD, TaskSimulation
@@ -167,16 +167,17 @@ TIPPED_DEGREES = 20.0  # a cube tilted this far from flat at any step has tipped
 def share(demo_name: str, attempts: int, scale: float, process: str, seed: int) -> tuple[float, float]:
     """(success share, share of attempts in which the first block tipped past TIPPED_DEGREES)."""
     demo = load_shipped(demo_name)
-    sim = TaskSimulation(make_task(demo.task), num_worlds=64, seed=seed, gripper_action_scale=scale, num_threads=1)
-    augmenter = DemoAugmenter(sim, demo, NoiseRanges(process=process), seed=seed)
     tipped = []
-    while augmenter.attempts < attempts:
-        episodes, _ = augmenter.run_batch()
+
+    def tilts(episodes, _success) -> None:
         euler = episodes["observation"][..., ROBOT_OBS_DIM + 3 : ROBOT_OBS_DIM + 5].double().numpy()
         tilt = np.degrees(np.arccos(np.clip(np.cos(euler[..., 0]) * np.cos(euler[..., 1]), -1, 1)))
         tipped.append(tilt.max(axis=1) > TIPPED_DEGREES)
-    sim.close()
-    return augmenter.successes / augmenter.attempts, float(np.concatenate(tipped).mean())
+
+    with augmenter_for(demo, num_worlds=64, seed=seed, gripper_action_scale=scale,
+                       noise=NoiseRanges(process=process), num_threads=1) as augmenter:
+        success_share = augmenter.attempt(attempts, tilts)
+    return success_share, float(np.concatenate(tipped).mean())
 
 
 def oracle(task: str, episodes: int, seed: int) -> tuple[float, float]:

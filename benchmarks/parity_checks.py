@@ -20,7 +20,7 @@ import argparse
 
 import numpy as np
 
-from torchrl_demoaug.demos.augment import DemoAugmenter
+from torchrl_demoaug.demos.augment import augmenter_for
 from torchrl_demoaug.demos.noise import NoiseRanges, OUNoise
 from torchrl_demoaug.demos.oculus import load_shipped
 from torchrl_demoaug.envs.core import TaskSimulation
@@ -45,14 +45,12 @@ def oracle_under_exploration(task: str, scale: float, episodes: int, seed: int, 
 
 def augmentation(demo_name: str, scale: float, process: str, episodes: int, seed: int) -> tuple[float, float]:
     demo = load_shipped(demo_name)
-    sim = TaskSimulation(make_task(demo.task), num_worlds=64, seed=seed, gripper_action_scale=scale)
-    augmenter = DemoAugmenter(sim, demo, NoiseRanges(process=process), seed=seed)
-    while augmenter.attempts < episodes:
-        augmenter.run_batch()
-    sim.close()
+    with augmenter_for(demo, num_worlds=64, seed=seed, gripper_action_scale=scale,
+                       noise=NoiseRanges(process=process)) as augmenter:
+        share = augmenter.attempt(episodes)
     noise = OUNoise(4096, 4, NoiseRanges(process=process), np.random.default_rng(seed))
     spread = np.std([noise.sample() for _ in range(50)], axis=(0, 2)).mean()
-    return augmenter.successes / augmenter.attempts, float(spread)
+    return share, float(spread)
 
 
 def ee_step_at_full_action(steps: int = 5, torque_scale: float = 1.0, gain_scale: float = 1.0) -> dict[str, list[float]]:

@@ -69,14 +69,13 @@ def main(cfg: DictConfig) -> None:
 
         def progress(new: int) -> None:
             bar.update(new)
-            bar.set_postfix(success_share=f"{augmenter.successes / augmenter.attempts:.3f}")
+            bar.set_postfix(success_share=f"{augmenter.success_share:.3f}")
 
         episodes = augmenter.collect(cfg.n_episodes, cfg.max_attempts, progress)
     elapsed = time.perf_counter() - start
     sim.close()
 
-    share = augmenter.successes / augmenter.attempts
-    print(f"succeeded: {augmenter.successes} of {augmenter.attempts} attempts (share {share:.3f})")
+    print(f"succeeded: {augmenter.successes} of {augmenter.attempts} attempts (share {augmenter.success_share:.3f})")
     print(f"failed: {augmenter.failures.summary() or 'none'}")
     print(
         f"speed: {episodes.batch_size[0] / elapsed:.1f} successful episodes/s, "

@@ -133,8 +133,9 @@ def main(cfg: DictConfig) -> None:
     demo.save(out)
     print(f"demonstration: {out} ({demo.n_frames} waypoints, segments {demo.segments})")
     if cfg.check.episodes > 0:
-        successes, attempts = augmentation_success(demo, cfg.check.episodes, cfg.check.num_worlds, cfg.seed)
-        print(f"augmentation check: {successes} of {attempts} generated episodes succeed ({successes / attempts:.0%})")
+        checked = augmentation_success(demo, cfg.check.episodes, cfg.check.num_worlds, cfg.seed)
+        print(f"augmentation check: {checked.successes} of {checked.attempts} generated episodes succeed "
+              f"({checked.success_share:.0%})")
 
 
 if __name__ == "__main__":

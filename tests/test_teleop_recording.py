@@ -168,5 +168,5 @@ def test_a_careful_recording_makes_augmented_episodes_succeed():
     hold(goal, 30, 1.0)  # to the goal in the air
     hold(goal, 1, 1.0, "finish")
     assert recorder.finished and recorder.obs.is_success[0]
-    successes, attempts = augmentation_success(recorder.demonstration(), episodes=32, num_worlds=32, seed=0)
-    assert attempts == 32 and successes >= 9  # 13 of 32 with the authors' noise (seed 0); 9 lets through 1.5 binomial SD
+    checked = augmentation_success(recorder.demonstration(), episodes=32, num_worlds=32, seed=0)
+    assert checked.attempts == 32 and checked.successes >= 9  # 13 of 32 with the authors' noise (seed 0); 9 lets through 1.5 binomial SD

@@ -14,14 +14,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 import torch
 
-from torchrl_demoaug.demos.augment import DemoAugmenter
+from torchrl_demoaug.demos.augment import DemoAugmenter, augmenter_for
 from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import NoiseRanges
 from torchrl_demoaug.demos.tracking import Tracking
 from torchrl_demoaug.demos.vr_reader import MAX_FINGER, read_vr_frames, vr_to_sim
-from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.envs.layout import ee_position
-from torchrl_demoaug.tasks import make_task
 
 PATHS_DRAWN = 40  # hand paths drawn per kind (kept, failed) in the attempts figure
 COVERAGE_CELL = 0.03  # metres: the grid of the coverage maps
@@ -30,21 +28,21 @@ COVERAGE_CELL = 0.03  # metres: the grid of the coverage maps
 def augment_attempts(demo: Demonstration, cfg) -> tuple[DemoAugmenter, dict]:
     """``cfg.attempts`` augmentation attempts at the training settings (64 worlds), and what each
     did: ``starts``, ``goals [A, n_obj, 3]``, ``hand [A, T+1, 3]``, ``success [A]``, ``reasons [A]``."""
-    task = make_task(demo.task, redraw_solved_starts=cfg.redraw_solved_starts)
-    sim = TaskSimulation(task, num_worlds=64, seed=cfg.seed, gripper_action_scale=cfg.gripper_action_scale)
-    augmenter = DemoAugmenter(sim, demo, NoiseRanges(process=cfg.noise_process), seed=cfg.seed,
-                              tracking=Tracking.from_config(cfg.tracking))
     parts: dict[str, list] = {"starts": [], "goals": [], "hand": [], "success": [], "reasons": []}
     n_objects = len(demo.object_starts)
-    while augmenter.attempts < cfg.attempts:
-        episodes, success = augmenter.run_batch()
+
+    def keep(episodes, success) -> None:
         parts["starts"].append(episodes["achieved_goal"][:, 0].numpy().reshape(-1, n_objects, 3))
         parts["goals"].append(episodes["desired_goal"][:, 0].numpy().reshape(-1, n_objects, 3))
         hand = torch.cat([episodes["observation"][:, :1], episodes["next", "observation"]], dim=1)
         parts["hand"].append(ee_position(hand.numpy()))
         parts["success"].append(success)
         parts["reasons"].append(augmenter.batch_reasons)
-    sim.close()
+
+    with augmenter_for(demo, num_worlds=64, seed=cfg.seed, gripper_action_scale=cfg.gripper_action_scale,
+                       noise=NoiseRanges(process=cfg.noise_process), tracking=Tracking.from_config(cfg.tracking),
+                       redraw_solved_starts=cfg.redraw_solved_starts) as augmenter:
+        augmenter.attempt(cfg.attempts, keep)
     return augmenter, {key: np.concatenate(value) for key, value in parts.items()}
 
 

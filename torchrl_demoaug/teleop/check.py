@@ -2,23 +2,17 @@
 
 from __future__ import annotations
 
-from torchrl_demoaug.demos.augment import DemoAugmenter
+from torchrl_demoaug.demos.augment import DemoAugmenter, augmenter_for
 from torchrl_demoaug.demos.format import Demonstration
-from torchrl_demoaug.envs.core import TaskSimulation
-from torchrl_demoaug.tasks import make_task
 
 
 def augmentation_success(
     demo: Demonstration, episodes: int = 64, num_worlds: int = 32, seed: int = 0
-) -> tuple[int, int]:
-    """``(successes, attempts)`` over at least ``episodes`` generated episodes (whole batches of ``num_worlds``)."""
+) -> DemoAugmenter:
+    """The augmenter after at least ``episodes`` generated episodes (whole batches of ``num_worlds``),
+    its simulation closed: read ``successes``, ``attempts`` and ``success_share`` from it."""
     if episodes < 1:
         raise ValueError(f"the check needs at least one episode, got {episodes}")
-    sim = TaskSimulation(make_task(demo.task), num_worlds=min(num_worlds, episodes), seed=seed)
-    try:
-        augmenter = DemoAugmenter(sim, demo, seed=seed)
-        while augmenter.attempts < episodes:
-            augmenter.run_batch()
-    finally:
-        sim.close()
-    return augmenter.successes, augmenter.attempts
+    with augmenter_for(demo, num_worlds=min(num_worlds, episodes), seed=seed) as augmenter:
+        augmenter.attempt(episodes)
+    return augmenter
