@@ -64,8 +64,12 @@ def plot(runs, x_key: str, y_key: str, out: Path, title: str, reference=None, re
     ax.set_title(title)
     ax.grid(alpha=0.3)
     # Learning curves rise to the right: keep the top left free, or, on a log axis where the
-    # fast runs end top left, the bottom right.
-    ax.legend(loc="lower right" if log_x else "upper left", fontsize=8)
+    # fast runs end top left, the bottom right. Past five curves the legend would hide one: beside the axes.
+    if len(runs) + (reference is not None) > 5:
+        fig.set_size_inches(8.5, 4)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    else:
+        ax.legend(loc="lower right" if log_x else "upper left", fontsize=8)
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=120)
