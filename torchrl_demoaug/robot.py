@@ -30,6 +30,17 @@ EE_STEP = 0.05  # metres of end-effector target per unit of action (panda-gym)
 GRIPPER_STEP = 0.2  # metres of width target per unit of action (panda-gym)
 
 
+def action_targets(ee_position, gripper_width, action, gripper_step: float):
+    """What an action asks for, the same in the sim and on the robot (hardware/env.py): the
+    end-effector target ``ee + EE_STEP * a[:3]``, never below the table plane z = 0, and the width
+    target ``width + gripper_step * a[3]`` within the fingers' range; ``ee_position [..., 3]``,
+    ``gripper_width [...]``, ``action [..., 4]`` (already in [-1, 1])."""
+    target = ee_position + action[..., :3] * EE_STEP
+    target[..., 2] = np.maximum(target[..., 2], 0.0)
+    width = np.minimum(np.maximum(gripper_width + action[..., 3] * gripper_step, 0.0), MAX_GRIPPER_WIDTH)
+    return target, width
+
+
 class Panda:
     """Addresses of the Panda in a composed model and its vectorised controller."""
 
@@ -94,8 +105,7 @@ class Panda:
         ctrl: np.ndarray,
     ) -> None:
         """Write joint and gripper targets for ``action [N, 4]`` (already in [-1, 1]) into ``ctrl [N, nu]``."""
-        target = site_pos + action[:, :3] * self.ee_step
-        target[:, 2] = np.maximum(target[:, 2], 0.0)
+        target, width = action_targets(site_pos, self.gripper_width(qpos), action, self.gripper_step)
         err = np.empty((len(action), 6))
         err[:, :3] = target - site_pos
         # Rotation error to the target pose R* = diag(1, -1, -1) (pointing down, fingers opening
@@ -118,5 +128,4 @@ class Panda:
         dq = pull + (jac_t @ np.linalg.solve(jac @ jac_t + self._damping, residual))[:, :, 0]
         # Clipped by hand: np.clip's dispatch costs more than the two ufuncs on a few rows.
         ctrl[:, self._arm_ctrl] = np.minimum(np.maximum(q + dq, self.arm_lower), self.arm_upper)
-        width = self.gripper_width(qpos) + action[:, 3] * self.gripper_step
-        ctrl[:, self.gripper_actuator] = np.minimum(np.maximum(width, 0.0), MAX_GRIPPER_WIDTH)
+        ctrl[:, self.gripper_actuator] = width

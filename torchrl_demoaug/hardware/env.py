@@ -65,7 +65,7 @@ from torchrl_demoaug.perception.cube_tags import TagLayout
 from torchrl_demoaug.perception.detection import TagDetection, TagDetector
 from torchrl_demoaug.perception.transforms import make_transform, translation_only
 from torchrl_demoaug.perception.visibility import box_fully_visible
-from torchrl_demoaug.robot import EE_STEP, GRIPPER_STEP, MAX_GRIPPER_WIDTH
+from torchrl_demoaug.robot import GRIPPER_STEP, MAX_GRIPPER_WIDTH, action_targets
 from torchrl_demoaug.tasks import Task, make_task
 
 TIME_LIMIT = "time limit"
@@ -402,11 +402,10 @@ class FrankaHardwareEnv(EnvBase):
                 # The action is relative to where the arm is now, not where it was when the frame was taken.
                 now = self.robot.read_state()
                 ee, width = self._ee_world(now), now.gripper_width
-                desired = ee + action[:3] * EE_STEP
+                desired, gripper_target = action_targets(ee, width, action, GRIPPER_STEP * self.config.gripper_action_scale)
+                gripper_target = float(gripper_target)
                 period = self.config.control_period
                 periods = self.safety.periods_to_reach(ee, desired, period) if self.stretches_steps else 1
-                gripper_step = GRIPPER_STEP * self.config.gripper_action_scale
-                gripper_target = float(np.clip(width + action[3] * gripper_step, 0.0, MAX_GRIPPER_WIDTH))
                 self.robot.move_gripper(gripper_target)
                 here = ee
                 for _ in range(periods):
