@@ -42,12 +42,10 @@ class PhysicsModder:
         self.cube_bodies = np.array([model.body(f"{name}/cube").id for name in objects], dtype=int)
         self.pad_geoms = np.array([model.geom(ROBOT_PREFIX + p).id for p in FINGER_PADS])
         self.arm_actuators = arm = arm_actuators
-        # What every draw scales or offsets: a draw at the nominal point writes these back.
+        # What every draw scales or offsets (the frictions are the draw's own values, not scales):
+        # a draw at the nominal point writes these back.
         self.nominal = {
             "table_pos": model.geom_pos[self.table_geom].copy(),
-            "table_friction": model.geom_friction[self.table_geom].copy(),
-            "cube_friction": model.geom_friction[self.cube_geoms].copy(),
-            "pad_friction": model.geom_friction[self.pad_geoms].copy(),
             "cube_size": model.geom_size[self.cube_geoms].copy(),
             "cube_rbound": model.geom_rbound[self.cube_geoms].copy(),
             "cube_aabb": model.geom_aabb[self.cube_geoms].copy(),
@@ -94,9 +92,7 @@ class ActionPerturbation:
     def __init__(self, randomization: Randomization, num_worlds: int, action_dim: int):
         r, n = randomization, num_worlds
         # Decided once: this is the hot path.
-        self.delays = r.latency
-        self.carries_motion = r.action_momentum != (0.0, 0.0)
-        self.scales_reach = r.action_gain_scale != (1.0, 1.0)
+        self.delays, self.carries_motion, self.scales_reach = self.factors(r)
         self.latency = np.zeros(n, dtype=np.int64)  # control steps, per world
         self.reach_scale = np.ones((n, 3))
         self.momentum = np.zeros((n, 3))
@@ -105,10 +101,15 @@ class ActionPerturbation:
         self._worlds = np.arange(n)
 
     @staticmethod
+    def factors(randomization: Randomization) -> tuple[bool, bool, bool]:
+        """Whether ``randomization`` delays actions, carries motion over, scales the reach."""
+        r = randomization
+        return r.latency, r.action_momentum != (0.0, 0.0), r.action_gain_scale != (1.0, 1.0)
+
+    @staticmethod
     def changes_actions(randomization: Randomization) -> bool:
         """Whether ``randomization`` perturbs actions at all (else no perturbation is needed)."""
-        r = randomization
-        return r.latency or r.action_momentum != (0.0, 0.0) or r.action_gain_scale != (1.0, 1.0)
+        return any(ActionPerturbation.factors(randomization))
 
     def new_episode(self, i: int, d: WorldDraw) -> None:
         """World ``i`` starts an episode with draw ``d``: no earlier actions, no motion carried."""
