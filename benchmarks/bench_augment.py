@@ -76,6 +76,18 @@ def _note_top_block(in_way: list, won: list, episodes, success: np.ndarray) -> N
     won.append(success)
 
 
+def _top_block_note(label: str, in_way: list, won: list) -> str:
+    """Where the top block started (``_note_top_block``'s attempts) and the success there."""
+    (blocked, on_goal, at_start), won = np.concatenate(in_way).T, np.concatenate(won)
+    along = blocked & ~on_goal & ~at_start
+    return (f"{label}: top block within {CLEARANCE} m of the bottom block's carry path in "
+            f"{blocked.mean():.1%} of attempts; success {won[blocked].mean():.3f} there, "
+            f"{won[~blocked].mean():.3f} elsewhere. Top block within {NEAR_END} m of the bottom block's "
+            f"goal: {on_goal.mean():.1%} of attempts, success {_share(won, on_goal)}; of its start: "
+            f"{at_start.mean():.1%}, success {_share(won, at_start)}; on the path between: "
+            f"{along.mean():.1%}, success {_share(won, along)}")
+
+
 def success_shares(demos: list[str], attempts: int, num_worlds: int, seed: int, levels: dict = NOISE_LEVELS) -> None:
     print("| demo | noise | attempts | success share | failed attempts by reason (demos/failures.py) |")
     print("|---|---|---|---|---|")
@@ -89,16 +101,7 @@ def success_shares(demos: list[str], attempts: int, num_worlds: int, seed: int, 
                 share = augmenter.attempt(attempts, note)
             print(f"| {name} | {level} | {augmenter.attempts} | {share:.3f} | {augmenter.failures.summary() or '-'} |", flush=True)
             if in_way:
-                (blocked, on_goal, at_start), won = np.concatenate(in_way).T, np.concatenate(won)
-                along = blocked & ~on_goal & ~at_start
-                stack_notes.append(
-                    f"stack, {level}: top block within {CLEARANCE} m of the bottom block's carry path in "
-                    f"{blocked.mean():.1%} of attempts; success {won[blocked].mean():.3f} there, "
-                    f"{won[~blocked].mean():.3f} elsewhere. Top block within {NEAR_END} m of the bottom block's "
-                    f"goal: {on_goal.mean():.1%} of attempts, success {_share(won, on_goal)}; of its start: "
-                    f"{at_start.mean():.1%}, success {_share(won, at_start)}; on the path between: "
-                    f"{along.mean():.1%}, success {_share(won, along)}"
-                )
+                stack_notes.append(_top_block_note(f"stack, {level}", in_way, won))
     print()
     for note in stack_notes:
         print(f"- {note}")
@@ -142,13 +145,14 @@ PATH_OPTIONS = (
 )
 
 
-def augment_at_paper_settings(demo, options: dict, attempts: int, num_worlds: int, seed: int) -> DemoAugmenter:
+def augment_at_paper_settings(demo, options: dict, attempts: int, num_worlds: int, seed: int,
+                              each_batch=None) -> DemoAugmenter:
     """At least ``attempts`` augmentation attempts of ``demo`` with the tracking ``options``, at the
     paper presets' settings (gripper scale 0.3, redrawn solved starts, the authors' noise)."""
     with augmenter_for(demo, num_worlds=num_worlds, seed=seed, gripper_action_scale=0.3,
                        noise=NoiseRanges(process="authors"), tracking=Tracking(**options),
                        redraw_solved_starts=True) as augmenter:
-        augmenter.attempt(attempts)
+        augmenter.attempt(attempts, each_batch)
     return augmenter
 
 
@@ -157,6 +161,7 @@ def path_options(demos: list[str], attempts: int, num_worlds: int, seed: int) ->
     scale 0.3, redrawn solved starts, the authors' noise process and ranges)."""
     print("| demo | tracking | attempts | success share | failed attempts by reason |")
     print("|---|---|---|---|---|")
+    stack_notes = []
     for name in demos:
         demo = load_shipped(name)
         options: dict = {}
@@ -164,9 +169,16 @@ def path_options(demos: list[str], attempts: int, num_worlds: int, seed: int) ->
             if stack_only and demo.task != "stack":
                 continue
             options |= added
-            augmenter = augment_at_paper_settings(demo, options, attempts, num_worlds, seed)
+            in_way, won = [], []
+            note = partial(_note_top_block, in_way, won) if demo.task == "stack" else None
+            augmenter = augment_at_paper_settings(demo, options, attempts, num_worlds, seed, note)
             print(f"| {name} | {label} | {augmenter.attempts} | {augmenter.success_share:.3f} | "
                   f"{augmenter.failures.summary() or '-'} |", flush=True)
+            if in_way:
+                stack_notes.append(_top_block_note(f"stack, {label}", in_way, won))
+    print()
+    for note in stack_notes:
+        print(f"- {note}")
     print()
 
 
