@@ -75,7 +75,7 @@ name: pick_and_place_quick_clock
 seed: 2
 epochs: 19
 device: cpu
-torch_threads: 1
+torch_threads: null
 video_every: 10
 resume: null
 resume_fallback: false

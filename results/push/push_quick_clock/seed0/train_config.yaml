@@ -75,7 +75,7 @@ name: push_quick_clock
 seed: 0
 epochs: 13
 device: cpu
-torch_threads: 1
+torch_threads: null
 video_every: 10
 resume: null
 resume_fallback: false
