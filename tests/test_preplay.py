@@ -1,10 +1,12 @@
 import numpy as np
 import pytest
 import torch
+from tensordict import TensorDict
 from torchrl.collectors import Collector
 from torchrl.envs.utils import check_env_specs
 
 from torchrl_demoaug.demos.oculus import load_shipped
+from torchrl_demoaug.demos.tracking import Tracking
 from torchrl_demoaug.envs import PandaEnv
 from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv, ReverseCurriculum
 
@@ -68,6 +70,44 @@ def test_share_zero_never_scripts_and_share_half_about_half():
     assert env.transform.preplay_steps.max() <= 49
 
 
+def test_a_partial_reset_starts_over_only_the_worlds_it_resets():
+    """The collector resets the worlds whose episode ended; the others go on with their pre-play
+    (its length, its step, its path and its noise) as if nothing happened."""
+    env = _preplay_env("stack", "stack", n=6, share=1.0)
+    td = env.reset()
+    for _ in range(5):
+        td = env.step(_policy(td))["next"]
+    preplay, follower = env.transform, env.transform.follower
+    before = {"n": preplay.preplay_steps.copy(), "targets": follower.targets.copy(),
+              "sigma": follower.noise.sigma.copy(), "noise": follower.noise.state.copy()}
+    reset = np.array([False, True, False, False, True, False])
+    env.reset(TensorDict({"_reset": torch.as_tensor(reset).reshape(6, 1)}, batch_size=[6]))
+    kept = ~reset
+    assert (preplay.elapsed[kept] == 5).all() and (preplay.elapsed[reset] == 0).all()
+    np.testing.assert_array_equal(preplay.preplay_steps[kept], before["n"][kept])
+    np.testing.assert_array_equal(follower.targets[kept], before["targets"][kept])
+    np.testing.assert_array_equal(follower.noise.sigma[kept], before["sigma"][kept])
+    np.testing.assert_array_equal(follower.noise.state[kept], before["noise"][kept])
+    assert not np.array_equal(follower.targets[reset], before["targets"][reset])  # new starts, new paths
+    assert not np.array_equal(follower.noise.sigma[reset], before["sigma"][reset])  # new noise draws
+    env.close()
+
+
+def test_the_draws_follow_the_seed_and_the_options_reach_the_follower():
+    demo = load_shipped("push_pickup")
+    assert PrePlay(demo, 1, 50).share == 0.5  # the paper's half of the episodes
+    firmer = Tracking(position_gain=20.0, retarget=True)
+    assert PrePlay(demo, 1, 50, tracking=firmer).follower.tracking == firmer
+
+    def draws(seed):
+        env = _preplay_env("push", "push_pickup", n=64, share=0.5, seed=seed)
+        env.reset()
+        return env.transform.preplay_steps.copy()
+
+    np.testing.assert_array_equal(draws(3), draws(3))
+    assert not np.array_equal(draws(3), draws(4))
+
+
 def test_bad_share_is_refused():
     with pytest.raises(ValueError, match=r"share must be in \[0, 1\]"):
         PrePlay(load_shipped("stack"), 1, 100, share=2.0)
@@ -91,9 +131,10 @@ def _curriculum(monkeypatch, success_by_floor: dict, **kwargs):
     """A curriculum whose judge's evaluation is a table: floor -> the policy's success from there."""
     from torchrl_demoaug.learner import preplay as preplay_module
 
-    judged, ceilings = [], []
+    judged, ceilings, policies = [], [], []
 
     def evaluate(env, policy):
+        policies.append(policy)
         judged.append(env.transform.min_steps)
         ceilings.append(env.transform.max_steps)
         return success_by_floor[env.transform.min_steps]
@@ -104,6 +145,7 @@ def _curriculum(monkeypatch, success_by_floor: dict, **kwargs):
     args = {"start": 0.8, "step": 0.1, "success": 0.5, **kwargs}
     curriculum = ReverseCurriculum(preplay, judge, **args)
     curriculum.ceilings = ceilings  # the judge's longest pre-play at each evaluation
+    curriculum.policies = policies  # the policy each evaluation judged
     return curriculum, preplay, judged
 
 
@@ -121,6 +163,13 @@ def test_the_curriculum_hands_over_earlier_as_the_policy_succeeds_from_the_floor
     assert curriculum.floor == 0 and judged[-1] == 10
     judged.clear()
     assert np.isnan(curriculum.advance(policy=None)) and judged == []  # the paper's draw from here on
+
+
+def test_the_curriculum_judges_the_policy_it_is_given(monkeypatch):
+    curriculum, _, _ = _curriculum(monkeypatch, {80: 0.6, 70: 0.1})
+    policy = object()
+    curriculum.advance(policy)
+    assert curriculum.policies == [policy, policy]
 
 
 def test_a_banded_curriculum_is_judged_on_the_hand_overs_just_above_its_floor(monkeypatch):
