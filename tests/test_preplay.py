@@ -68,6 +68,9 @@ def test_share_zero_never_scripts_and_share_half_about_half():
     active = env.transform.preplay_steps > 0
     assert 0.4 < active.mean() < 0.6  # n = 0 is possible for an active world, so slightly below 0.5
     assert env.transform.preplay_steps.max() <= 49
+    env = _preplay_env("push", "push_pickup", n=400, share=1.0)
+    env.reset()
+    assert env.transform.preplay_steps.min() == 0 and env.transform.preplay_steps.max() == 49  # n ~ U{0..T-1}
 
 
 def test_a_partial_reset_starts_over_only_the_worlds_it_resets():
@@ -189,6 +192,14 @@ def test_the_curriculum_floor_survives_a_resume(monkeypatch):
     assert restored.floor == preplay.min_steps == 70
     # The judge's pre-play draws were seeded from the OS: they agree only once restored.
     assert restored.judge.random_state() == curriculum.judge.random_state()
+
+
+def test_the_curriculum_accepts_its_edges(monkeypatch):
+    for edge in ({"start": 0.0}, {"step": 1.0}, {"success": 0.0}, {"success": 1.0}, {"band": 1.0}):
+        _curriculum(monkeypatch, {}, **edge)
+    tiny, preplay, _ = _curriculum(monkeypatch, {}, start=0.999, step=0.001, band=0.001)
+    assert tiny.step == 1 and tiny.band == 1  # at least one step
+    assert preplay.min_steps == 99  # the floor stays within the 100-step episode
 
 
 @pytest.mark.parametrize("bad", [{"start": 1.0}, {"step": 0.0}, {"success": 1.5}, {"band": 0.0}, {"band": 1.2}])
