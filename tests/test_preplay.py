@@ -202,9 +202,10 @@ def test_the_curriculum_accepts_its_edges(monkeypatch):
     assert preplay.min_steps == 99  # the floor stays within the 100-step episode
 
 
-@pytest.mark.parametrize("bad", [{"start": 1.0}, {"step": 0.0}, {"success": 1.5}, {"band": 0.0}, {"band": 1.2}])
+@pytest.mark.parametrize("bad", [{"start": 1.0}, {"step": 0.0}, {"step": 1.5}, {"success": 1.5}, {"band": 0.0},
+                                 {"band": 1.2}])
 def test_a_bad_curriculum_is_refused(monkeypatch, bad):
-    with pytest.raises(ValueError, match="pre-play curriculum"):
+    with pytest.raises(ValueError, match=r"pre-play curriculum .*: need 0 <= start < 1, 0 < step <= 1"):
         _curriculum(monkeypatch, {}, **bad)
 
 
