@@ -19,6 +19,7 @@ demo:
   # demonstration instead (the paper's non-human buffer); overrides name.
   policy_run: null
 n_episodes: 5000            # successful episodes to keep (the paper code's buffer: 5,000)
+retries: 0                  # a failed draw of starts and goals is tried again (new noise) this many times
 max_attempts: null          # give up after this many attempts (null: never)
 num_worlds: 64              # episodes run in lockstep
 num_threads: null           # physics threads (null: one per core)

@@ -61,7 +61,7 @@ def main(cfg: DictConfig) -> None:
     noise = NoiseRanges.from_config(cfg.noise)
     task = make_task(cfg.task, redraw_solved_starts=cfg.redraw_solved_starts)
     sim = TaskSimulation(task, cfg.num_worlds, cfg.seed, cfg.num_threads, cfg.gripper_action_scale, clock=cfg.clock)
-    augmenter = DemoAugmenter(sim, demo, noise, seed=cfg.seed, tracking=Tracking.from_config(cfg.tracking))
+    augmenter = DemoAugmenter(sim, demo, noise, seed=cfg.seed, tracking=Tracking.from_config(cfg.tracking), retries=cfg.retries)
     print(f"demo: {demo.source.get('file', demo.source.get('kind'))} ({demo.n_frames} waypoints), task {cfg.task}")
 
     start = time.perf_counter()
@@ -75,7 +75,8 @@ def main(cfg: DictConfig) -> None:
     elapsed = time.perf_counter() - start
     sim.close()
 
-    print(f"succeeded: {augmenter.successes} of {augmenter.attempts} attempts (share {augmenter.success_share:.3f})")
+    print(f"succeeded: {augmenter.successes} of {augmenter.attempts} attempts (share {augmenter.success_share:.3f}); "
+          f"{augmenter.draws_solved} of {augmenter.draws} draws of starts and goals, {augmenter.retries} retries each")
     print(f"failed: {augmenter.failures.summary() or 'none'}")
     print(
         f"speed: {episodes.batch_size[0] / elapsed:.1f} successful episodes/s, "

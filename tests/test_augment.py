@@ -22,6 +22,7 @@ from torchrl_demoaug.demos.noise import NoiseRanges, OUNoise
 from torchrl_demoaug.demos.oculus import load_shipped
 from torchrl_demoaug.demos.tracking import GRIPPER_DELAY_STEPS, track
 from torchrl_demoaug.envs.core import TaskSimulation
+from torchrl_demoaug.envs.layout import block_position
 from torchrl_demoaug.tasks import make_task
 
 RNG = np.random.default_rng(1)
@@ -321,6 +322,30 @@ def test_attempt_runs_whole_batches_and_draws_as_the_loop_over_run_batch_does():
         np.testing.assert_array_equal(again, success)
     sim.close()
     assert (looped.attempts, looped.successes) == (augmenter.attempts, augmenter.successes)
+
+
+def test_a_failed_draw_is_tried_again_with_new_noise_and_a_kept_or_spent_one_is_drawn_anew():
+    demo = load_shipped("stack")  # the paper's tracking keeps about half of its attempts: both kinds in a batch
+    starts_of = lambda episodes: episodes["observation"][:, 0, block_position(0)].numpy()
+    with augmenter_for(demo, num_worlds=8, seed=3, gripper_action_scale=0.3, redraw_solved_starts=True,
+                       retries=1) as augmenter:
+        first, kept_first = augmenter.run_batch()
+        second, kept_second = augmenter.run_batch()
+        third, _ = augmenter.run_batch()
+        assert kept_first.any() and not kept_first.all()
+        same = (starts_of(first) == starts_of(second)).all(-1)
+        np.testing.assert_array_equal(same, ~kept_first)  # failed: the same starts; kept: a new draw
+        assert not torch.equal(first["action"][~torch.from_numpy(kept_first)], second["action"][~torch.from_numpy(kept_first)])
+        # After one retry a draw is spent, kept or not; a new draw that failed is tried once more.
+        again = kept_first & ~kept_second
+        assert again.any()
+        np.testing.assert_array_equal((starts_of(second) == starts_of(third)).all(-1), again)
+        assert augmenter.draws == 8 + int(kept_first.sum()) + int((~again).sum()) and augmenter.attempts == 24
+        assert augmenter.draws_solved == augmenter.successes
+        assert augmenter.metadata()["retries"] == 1
+    for bad in (-1, 1.5, True):
+        with pytest.raises(ValueError, match="retries must be a whole number >= 0"):
+            DemoAugmenter(TaskSimulation(make_task("stack"), 1, 0), demo, retries=bad)
 
 
 def test_wrong_task_demo_is_refused():

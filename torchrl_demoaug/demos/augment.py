@@ -320,6 +320,12 @@ class DemoAugmenter:
     All worlds start together with starts and goals drawn by the task, run
     the whole fixed-length episode, and the worlds that end in success are
     kept (a world the physics had to reset mid-episode is a failed attempt).
+
+    ``retries``: a world whose attempt failed starts its next one from the same draw of starts and
+    goals (a new noise draw), up to this many times, before the task draws again (0: the paper's,
+    every attempt a new draw). Keeping only successes keeps the easy draws: stack's top block beside
+    the bottom one is kept half as often as elsewhere; tried again, the hard draws reach the buffer
+    in about the share the task draws them (``draws_solved / draws``: the share of draws kept).
     """
 
     def __init__(
@@ -329,9 +335,12 @@ class DemoAugmenter:
         noise: NoiseRanges = AUTHORS_NOISE,
         seed: int | None = None,
         tracking: Tracking = PAPER_TRACKING,
+        retries: int = 0,
     ):
         if demo.task != sim.task.name:
             raise ValueError(f"a {demo.task!r} demonstration cannot drive the {sim.task.name!r} task")
+        if isinstance(retries, bool) or not isinstance(retries, int | np.integer) or retries < 0:
+            raise ValueError(f"retries must be a whole number >= 0, got {retries!r}")
         self.sim = sim
         self.demo = demo
         self.noise = noise
@@ -339,6 +348,12 @@ class DemoAugmenter:
         self.follower = DemoFollower(demo, sim.num_worlds, self.n_steps, noise, np.random.default_rng(seed), tracking)
         self.attempts = 0
         self.successes = 0
+        self.retries = int(retries)
+        self.draws = 0  # distinct draws of starts and goals attempted
+        self.draws_solved = 0
+        self._drawn: list[tuple[np.ndarray, np.ndarray] | None] = [None] * sim.num_worlds  # each world's draw
+        self._tries = np.zeros(sim.num_worlds, dtype=np.int64)  # attempts made at each world's current draw
+        self._again = np.zeros(sim.num_worlds, dtype=bool)  # the world's next attempt repeats its draw
         self.failures = FailureReport()
         self.batch_reasons = np.zeros(0, dtype=object)
         self._first_step_of_block = first_step_of_each_block(demo, self.n_steps)
@@ -363,6 +378,9 @@ class DemoAugmenter:
         success = obs.is_success & ~unstable
         self.attempts += n
         self.successes += int(success.sum())
+        self.draws_solved += int(success.sum())
+        self._tries += 1
+        self._again = ~success & (self._tries <= self.retries)
         trajectory = np.stack([o.observation for o in observations], 1)  # [N, T+1, obs]
         tilts = np.stack([block_tilt(trajectory, k) for k in range(len(self.demo.object_starts))], -1)
         reasons, missed_by = failure_reasons(
@@ -404,17 +422,21 @@ class DemoAugmenter:
         return self.success_share
 
     def _reset_all(self) -> Observation:
-        """Start every world with the task's draw of starts and goals, rounded to float32.
+        """Start every world with the task's draw of starts and goals, rounded to float32, or with its
+        last draw again where that failed and has retries left.
 
         The rounding makes the stored (float32) first observation an exact
         record of the initial state: a stored episode replays bit for bit.
         """
         sim = self.sim
         for i in range(sim.num_worlds):
-            starts, goals = sim.task.draw_episode(sim.rngs[i])
-            sim.reset_world(
-                i, starts.astype(np.float32).astype(np.float64), goals.astype(np.float32).astype(np.float64)
-            )
+            if not self._again[i]:
+                starts, goals = sim.task.draw_episode(sim.rngs[i])
+                self._drawn[i] = (starts.astype(np.float32).astype(np.float64), goals.astype(np.float32).astype(np.float64))
+                self._tries[i] = 0
+                self.draws += 1
+            starts, goals = self._drawn[i]
+            sim.reset_world(i, starts.copy(), goals.copy())
         return sim.observe()
 
     def collect(
@@ -459,6 +481,9 @@ class DemoAugmenter:
             "max_scale": MAX_SCALE,
             "attempts": self.attempts,
             "successes": self.successes,
+            "retries": self.retries,
+            "draws": self.draws,
+            "draws_solved": self.draws_solved,
             "failures": self.failures.as_dict(),
         }
 
@@ -474,11 +499,12 @@ def augmenter_for(
     tracking: Tracking = PAPER_TRACKING,
     redraw_solved_starts: bool = False,
     num_threads: int | None = None,
+    retries: int = 0,
 ) -> Iterator[DemoAugmenter]:
     """A DemoAugmenter of ``demo`` in its own simulation of ``demo.task``, closed on leaving the block.
 
     The simulation (``num_worlds``, ``seed``, ``gripper_action_scale``, ``num_threads``, the task with
-    ``redraw_solved_starts``) and the augmenter (``noise``, ``tracking``, the same ``seed``) are built
+    ``redraw_solved_starts``) and the augmenter (``noise``, ``tracking``, ``retries``, the same ``seed``) are built
     as ``TaskSimulation(make_task(...), ...)`` then ``DemoAugmenter(sim, demo, ...)`` would be. The
     augmenter's counts stay readable after the block::
 
@@ -488,7 +514,7 @@ def augmenter_for(
     sim = TaskSimulation(make_task(demo.task, redraw_solved_starts=redraw_solved_starts), num_worlds, seed,
                          num_threads, gripper_action_scale)
     try:
-        yield DemoAugmenter(sim, demo, noise, seed=seed, tracking=tracking)
+        yield DemoAugmenter(sim, demo, noise, seed=seed, tracking=tracking, retries=retries)
     finally:
         sim.close()
 

@@ -104,12 +104,14 @@ def tracking_of(cfg) -> Tracking:
 
 def _augment(demo, make_sim: MakeSimulation, cfg, seed: int) -> TensorDict:
     sim = make_sim(cfg.num_worlds, seed)
-    augmenter = DemoAugmenter(sim, demo, NoiseRanges.from_config(cfg.noise), seed=seed, tracking=tracking_of(cfg))
+    augmenter = DemoAugmenter(sim, demo, NoiseRanges.from_config(cfg.noise), seed=seed, tracking=tracking_of(cfg),
+                              retries=cfg.get("retries", 0))
     # A bar: a paper-sized buffer is minutes of physics before the first training step.
     with tqdm(total=cfg.n_episodes, unit="episode", desc="augmenting the demo") as bar:
         episodes = augmenter.collect(cfg.n_episodes, progress=bar.update)
-    log.info("augmented %d demo episodes: %d of %d attempts succeeded; failed: %s", len(episodes), augmenter.successes,
-             augmenter.attempts, augmenter.failures.summary() or "none")
+    log.info("augmented %d demo episodes: %d of %d attempts succeeded (%d of %d draws, %d retries each); failed: %s",
+             len(episodes), augmenter.successes, augmenter.attempts, augmenter.draws_solved, augmenter.draws,
+             augmenter.retries, augmenter.failures.summary() or "none")
     sim.close()
     return episodes
 
