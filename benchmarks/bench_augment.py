@@ -7,6 +7,7 @@
     python benchmarks/bench_augment.py --demos stack --skip-speed  # one demo's shares
     python benchmarks/bench_augment.py --attempts 512 --skip-speed --default-noise-only  # shares and why attempts fail
     python benchmarks/bench_augment.py --path-options --attempts 512 --skip-shares --skip-speed  # what each path option buys
+    python benchmarks/bench_augment.py --retries 0 2 --attempts 512 --skip-shares --skip-speed  # retried draws
     python benchmarks/bench_augment.py --recordings my/*.txt --attempts 256 --skip-shares --skip-speed  # your recordings
     python benchmarks/bench_augment.py --handover --demos stack --skip-shares --skip-speed  # pre-play hand-overs
 
@@ -146,12 +147,13 @@ PATH_OPTIONS = (
 
 
 def augment_at_paper_settings(demo, options: dict, attempts: int, num_worlds: int, seed: int,
-                              each_batch=None) -> DemoAugmenter:
-    """At least ``attempts`` augmentation attempts of ``demo`` with the tracking ``options``, at the
-    paper presets' settings (gripper scale 0.3, redrawn solved starts, the authors' noise)."""
+                              each_batch=None, retries: int = 0) -> DemoAugmenter:
+    """At least ``attempts`` augmentation attempts of ``demo`` with the tracking ``options`` (and
+    ``retries`` per failed draw), at the paper presets' settings (gripper scale 0.3, redrawn solved
+    starts, the authors' noise)."""
     with augmenter_for(demo, num_worlds=num_worlds, seed=seed, gripper_action_scale=0.3,
                        noise=NoiseRanges(process="authors"), tracking=Tracking(**options),
-                       redraw_solved_starts=True) as augmenter:
+                       redraw_solved_starts=True, retries=retries) as augmenter:
         augmenter.attempt(attempts, each_batch)
     return augmenter
 
@@ -179,6 +181,32 @@ def path_options(demos: list[str], attempts: int, num_worlds: int, seed: int) ->
     print()
     for note in stack_notes:
         print(f"- {note}")
+    print()
+
+
+def retried_draws(demos: list[str], attempts: int, num_worlds: int, seed: int, retries: list[int]) -> None:
+    """With every path option, at the paper presets' settings: the share of attempts and of draws of
+    starts and goals kept as failed draws are tried again; for stack, what the kept episodes cover:
+    the share of them whose top block started in the bottom block's way, against the task's draws."""
+    all_options = {key: value for _, added, _ in PATH_OPTIONS for key, value in added.items()}
+    print("| demo | retries | attempts | success share (of attempts) | draws kept (of draws) | "
+          "stack: kept episodes with the top block near the carry path / beside the bottom block's start | "
+          "failed attempts by reason |")
+    print("|---|---|---|---|---|---|---|")
+    for name in demos:
+        demo = load_shipped(name)
+        for r in retries:
+            in_way, won = [], []
+            note = partial(_note_top_block, in_way, won) if demo.task == "stack" else None
+            augmenter = augment_at_paper_settings(demo, all_options, attempts, num_worlds, seed, note, r)
+            covered = "-"
+            if in_way:
+                (blocked, _, at_start), kept = np.concatenate(in_way).T, np.concatenate(won)
+                covered = (f"{blocked[kept].mean():.1%} / {at_start[kept].mean():.1%} "
+                           f"(of all attempts: {blocked.mean():.1%} / {at_start.mean():.1%})")
+            print(f"| {name} | {r} | {augmenter.attempts} | {augmenter.success_share:.3f} | "
+                  f"{augmenter.draws_solved / augmenter.draws:.3f} ({augmenter.draws_solved} of {augmenter.draws}) | "
+                  f"{covered} | {augmenter.failures.summary() or '-'} |", flush=True)
     print()
 
 
@@ -296,6 +324,8 @@ def main() -> None:
     parser.add_argument("--tracking", action="store_true", help="also compare the tracking choices with the authors'")
     parser.add_argument("--path-options", action="store_true",
                         help="also the success share as each path option is added, at the paper presets' settings")
+    parser.add_argument("--retries", type=int, nargs="+", default=[], metavar="K",
+                        help="also, with every path option, the attempts and draws kept at each number of retries")
     parser.add_argument("--recordings", nargs="+", default=[], metavar="TXT",
                         help="also VR recordings of your own: their success shares with the paper's path and every option")
     parser.add_argument("--handover", action="store_true",
@@ -312,6 +342,8 @@ def main() -> None:
         tracking_variants(args.demos, args.attempts, args.num_worlds, args.seed)
     if args.path_options:
         path_options(args.demos, args.attempts, args.num_worlds, args.seed)
+    if args.retries:
+        retried_draws(args.demos, args.attempts, args.num_worlds, args.seed, args.retries)
     if args.recordings:
         recordings(args.recordings, args.attempts, args.num_worlds, args.seed)
     if args.handover:
