@@ -32,6 +32,7 @@ from functools import partial
 import numpy as np
 
 from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, augmenter_for
+from torchrl_demoaug.demos.failures import IN_THE_WAY, NEAR_END, top_block_places
 from torchrl_demoaug.demos.format import DemoFormatError
 from torchrl_demoaug.demos.noise import DEFAULT_OU_DT, NoiseRanges
 from torchrl_demoaug.demos.oculus import import_oculus, load_shipped
@@ -48,32 +49,18 @@ NOISE_LEVELS = {
     "authors' ranges, dt 0.04 (control period)": NoiseRanges(AUTHORS_SIGMA, AUTHORS_THETA, 0.04),
     "authors' ranges, dt 1 (per-step OU)": NoiseRanges(AUTHORS_SIGMA, AUTHORS_THETA, 1.0),
 }
-CLEARANCE = 0.06  # stack: the top block "in the way" when this close to the bottom block's straight carry path
-# stack: where on that path: on the bottom block's goal (no path places it there without moving the top
-# block first) or beside its start (the fingers closing on the bottom block meet the top one).
-NEAR_END = 0.05
-
-
-def _distance_to_segment(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    ab = b - a
-    t = np.clip(((point - a) * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-12), 0.0, 1.0)
-    return np.linalg.norm(point - (a + t[..., None] * ab), axis=-1)
-
-
 def _share(won: np.ndarray, where: np.ndarray) -> str:
     return f"{won[where].mean():.3f}" if where.any() else "-"
 
 
 def _note_top_block(in_way: list, won: list, episodes, success: np.ndarray) -> None:
     """stack: per attempt of a batch, whether the top block started in the bottom block's way (within
-    CLEARANCE of its carry path), on its goal, beside its start (into ``in_way``), and its success (into ``won``)."""
+    IN_THE_WAY of its carry path), on its goal, beside its start (into ``in_way``), and its success
+    (into ``won``); demos/failures.py's ``top_block_places``."""
     first = episodes["achieved_goal"][:, 0].numpy().reshape(-1, 2, 3)
     goal = episodes["desired_goal"][:, 0].numpy().reshape(-1, 2, 3)
-    top, bottom_start, bottom_goal = first[:, 1, :2], first[:, 0, :2], goal[:, 0, :2]
-    on_goal = np.linalg.norm(top - bottom_goal, axis=-1) < NEAR_END
-    at_start = ~on_goal & (np.linalg.norm(top - bottom_start, axis=-1) < NEAR_END)
-    blocked = _distance_to_segment(top, bottom_start, bottom_goal) < CLEARANCE
-    in_way.append(np.stack([blocked, on_goal, at_start], axis=-1))
+    places = top_block_places(first, goal)
+    in_way.append(np.stack([places > 0, places == 1, places == 2], axis=-1))
     won.append(success)
 
 
@@ -81,7 +68,7 @@ def _top_block_note(label: str, in_way: list, won: list) -> str:
     """Where the top block started (``_note_top_block``'s attempts) and the success there."""
     (blocked, on_goal, at_start), won = np.concatenate(in_way).T, np.concatenate(won)
     along = blocked & ~on_goal & ~at_start
-    return (f"{label}: top block within {CLEARANCE} m of the bottom block's carry path in "
+    return (f"{label}: top block within {IN_THE_WAY} m of the bottom block's carry path in "
             f"{blocked.mean():.1%} of attempts; success {won[blocked].mean():.3f} there, "
             f"{won[~blocked].mean():.3f} elsewhere. Top block within {NEAR_END} m of the bottom block's "
             f"goal: {on_goal.mean():.1%} of attempts, success {_share(won, on_goal)}; of its start: "

@@ -141,8 +141,10 @@ def why(args, policy, cfg) -> None:
     env = make_panda_env(cfg, args.episodes, args.seed)
     recording = cfg.demo.get("name") if cfg.demo.source == "human" else None
     schedule = first_step_of_each_block(load_demonstration(recording, cfg.env.task), env.task.max_episode_steps) if recording else None
-    _, report = evaluate_with_reasons(env, policy, schedule)
+    _, report, by_place = evaluate_with_reasons(env, policy, schedule)
     print(f"failed episodes by reason: {report.summary() or 'none'}")
+    if by_place:
+        print(f"success by where the top block started (episodes): {by_place}")
     env.close()
 
 

@@ -65,8 +65,14 @@ def test_a_policy_that_never_moves_fails_with_that_reason():
 
     env = PandaEnv("push", num_worlds=16, seed=0)
     still = TensorDictModule(lambda observation: torch.zeros(*observation.shape[:-1], 4), ["observation"], ["action"])
-    success, report = evaluate_with_reasons(env, still)
+    success, report, by_place = evaluate_with_reasons(env, still)
     # The arm holds still above the table: every episode whose block starts away from its goal fails untouched.
     assert success < 0.25
     assert report.as_dict() == {"block never moved": round(16 * (1 - success))}
+    assert by_place == ""  # where the top block started: stack's alone
     env.close()
+    stack = PandaEnv("stack", num_worlds=32, seed=0)
+    success, report, by_place = evaluate_with_reasons(stack, still)
+    counts = [int(part.rsplit("(", 1)[1].rstrip(")")) for part in by_place.split(", ")]
+    assert success == 0 and sum(counts) == 32 and by_place.startswith("away from the carry path 0.000")
+    stack.close()

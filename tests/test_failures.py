@@ -61,3 +61,25 @@ def test_the_report_sums_the_reasons():
     assert report.as_dict() == {"other block hit": 2, "goal missed": 2}
     assert report.summary() == "other block hit 2, goal missed 2 (median 2.0 cm beyond)"
     assert FailureReport().summary() == ""
+
+
+def test_where_the_top_block_starts_is_told_from_the_bottom_blocks_carry():
+    from torchrl_demoaug.demos.failures import TOP_BLOCK_PLACES, success_by_place, top_block_places
+
+    bottom_start, bottom_goal = [0.0, 0.0, Z], [0.2, 0.0, Z]
+    tops = {
+        "away from the carry path": [0.1, 0.07, 3 * Z],  # 7 cm beside the middle of the path
+        "beside the bottom block's goal": [0.23, 0.02, 3 * Z],
+        "beside its start": [-0.03, -0.03, 3 * Z],
+        "on the path between": [0.1, 0.05, 3 * Z],  # 5 cm beside it
+    }
+    starts = np.array([[bottom_start, top] for top in tops.values()])
+    goals = np.array([[bottom_goal, [0.2, 0.0, 3 * Z]]] * len(tops))
+    places = top_block_places(starts, goals)
+    assert [TOP_BLOCK_PLACES[k] for k in places] == list(tops)
+    assert top_block_places(starts[:, :, :2], goals[:, :, :2]).tolist() == places.tolist()  # x, y alone suffice
+    # Beyond the path's end the distance is to the end itself: 6.5 cm past the goal along the path is away.
+    beyond = np.array([[bottom_start, [0.265, 0.0, 3 * Z]]])
+    assert TOP_BLOCK_PLACES[top_block_places(beyond, goals[:1])[0]] == "away from the carry path"
+    summary = success_by_place(np.array([0, 0, 3, 0]), np.array([True, False, True, True]))
+    assert summary == "away from the carry path 0.667 (3), on the path between 1.000 (1)"

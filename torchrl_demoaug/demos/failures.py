@@ -17,6 +17,10 @@ Reasons, the first that applies, from the episode's block positions:
   it) ends back on it, away from its goal;
 - ``goal missed``: the blocks were moved but one ends farther than the task's distance
   from its goal (by how much is summed apart).
+
+Stack's hard draws are told by where the top block starts (``top_block_places``): in the way of
+the bottom block's carry (within IN_THE_WAY of its straight path), beside its goal or its start
+(within NEAR_END), on the path between, or away from it.
 """
 
 from __future__ import annotations
@@ -33,6 +37,13 @@ LIFTED = 0.02  # metres above resting on the table that count as "lifted"
 REASONS = ("physics unstable", "other block hit", "block never moved", "block tipped over", "block never lifted",
            "block dropped", "goal missed")
 TIPPED = np.pi / 4  # radians a block's up axis leans at most before it counts as tipped over
+# Stack: the top block is in the bottom block's way within IN_THE_WAY (m) of its straight carry path
+# (a cube and a finger's reach), and beside the path's end within NEAR_END (m) of its goal or its start:
+# on the goal no path places the bottom block before the top one is moved; beside the start the closing
+# fingers meet the top block.
+IN_THE_WAY = 0.06
+NEAR_END = 0.05
+TOP_BLOCK_PLACES = ("away from the carry path", "beside the bottom block's goal", "beside its start", "on the path between")
 
 
 @dataclass
@@ -107,3 +118,29 @@ def failure_reasons(positions: np.ndarray, goals: np.ndarray, success: np.ndarra
         missed_by[i] = max(0.0, float(final_distance[i].max()) - threshold)
         reasons.append(reason)
     return reasons, missed_by[~success]
+
+
+def _distance_to_segment(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    ab = b - a
+    t = np.clip(((point - a) * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-12), 0.0, 1.0)
+    return np.linalg.norm(point - (a + t[..., None] * ab), axis=-1)
+
+
+def top_block_places(starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
+    """Stack: per episode, the index in TOP_BLOCK_PLACES of where the top block started, from the
+    blocks' ``starts [N, 2, >=2]`` and ``goals [N, 2, >=2]`` (block 0 the bottom one; x, y are used)."""
+    top, bottom_start, bottom_goal = starts[:, 1, :2], starts[:, 0, :2], goals[:, 0, :2]
+    on_goal = np.linalg.norm(top - bottom_goal, axis=-1) < NEAR_END
+    at_start = ~on_goal & (np.linalg.norm(top - bottom_start, axis=-1) < NEAR_END)
+    in_the_way = _distance_to_segment(top, bottom_start, bottom_goal) < IN_THE_WAY
+    return np.select([~in_the_way, on_goal, at_start], [0, 1, 2], default=3)
+
+
+def success_by_place(places: np.ndarray, success: np.ndarray) -> str:
+    """E.g. ``away from the carry path 0.98 (148), ...``: the success share and episodes per place."""
+    parts = []
+    for k, name in enumerate(TOP_BLOCK_PLACES):
+        inside = places == k
+        if inside.any():
+            parts.append(f"{name} {success[inside].mean():.3f} ({int(inside.sum())})")
+    return ", ".join(parts)

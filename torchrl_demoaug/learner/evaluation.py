@@ -11,7 +11,7 @@ import numpy as np
 import torch
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-from torchrl_demoaug.demos.failures import FailureReport, failure_reasons
+from torchrl_demoaug.demos.failures import FailureReport, failure_reasons, success_by_place, top_block_places
 from torchrl_demoaug.envs.layout import block_tilt
 
 EVALUATION_FILE = "evaluation.json"  # a run's final policy scored by scripts/evaluate.py --save, filed with its record
@@ -84,10 +84,11 @@ def success_by_handover(env, policy, width: int, exploration=None) -> list[tuple
     return bands
 
 
-def evaluate_with_reasons(env, policy, first_step_of_block=None) -> tuple[float, FailureReport]:
+def evaluate_with_reasons(env, policy, first_step_of_block=None) -> tuple[float, FailureReport, str]:
     """As ``evaluate``, and why each failed episode failed (``demos/failures.py``), told from its
     blocks' path; ``first_step_of_block``: per block, the step from which the run's demonstration
-    turns to it (stack's top block: a hit before then is "other block hit")."""
+    turns to it (stack's top block: a hit before then is "other block hit"). Last, for stack, the
+    success by where the top block started (``failures.success_by_place``; "" for other tasks)."""
     rollout = _rollout(env, policy)
     achieved = torch.cat([rollout["achieved_goal"][:, :1], rollout["next", "achieved_goal"]], 1).numpy()
     episodes, steps = achieved.shape[:2]
@@ -99,7 +100,8 @@ def evaluate_with_reasons(env, policy, first_step_of_block=None) -> tuple[float,
     report = FailureReport()
     report.add(*failure_reasons(positions, goals, success, np.zeros(episodes, dtype=bool),
                                 env.task.distance_threshold, first_step_of_block, tilts))
-    return float(success.mean()), report
+    by_place = success_by_place(top_block_places(positions[:, 0], goals), success) if env.task.name == "stack" else ""
+    return float(success.mean()), report, by_place
 
 
 def final_block_shares(task, last_step) -> list[float]:
