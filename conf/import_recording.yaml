@@ -12,6 +12,7 @@ trim_end: null
 z_offset: null
 segment_frames: null        # e.g. {z_start: 260} or {switch: 340}
 attempts: 128               # augmentation attempts for the success share (0: skip it)
+retries: 0                  # a failed draw of starts and goals is tried again (new noise) this many times
 # The training env's settings (conf/env): gripper scale 0.3 and the authors' noise process.
 gripper_action_scale: 0.3
 redraw_solved_starts: true

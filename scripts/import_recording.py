@@ -69,7 +69,8 @@ def main(argv: list[str]) -> int:
         augmenter, attempts = augment_attempts(demo, cfg)
         print(f"augmentation (gripper scale {cfg.gripper_action_scale}, {cfg.noise_process} noise): "
               f"{augmenter.successes} of {augmenter.attempts} attempts succeeded, share "
-              f"{augmenter.success_share:.3f}; failed: {augmenter.failures.summary() or 'none'}")
+              f"{augmenter.success_share:.3f}, {augmenter.draws_solved} of {augmenter.draws} draws of starts and goals "
+              f"({augmenter.retries} retries each); failed: {augmenter.failures.summary() or 'none'}")
         figure = out_dir / f"{path.stem}_attempts.png"
         for line in plot_attempts(demo, attempts, figure):
             print(f"  coverage, {line}")

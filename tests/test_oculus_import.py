@@ -251,14 +251,18 @@ def test_import_recording_says_why_attempts_fail_and_what_they_cover(tmp_path):
     import re
 
     script = Path(__file__).resolve().parents[1] / "scripts" / "import_recording.py"
-    done = subprocess.run([sys.executable, str(script), str(UNSEEN_DIR / "test55.txt"), "task=push", "attempts=64",
-                           f"out_dir={tmp_path}", "tracking.position_gain=20"],
+    done = subprocess.run([sys.executable, str(script), str(UNSEEN_DIR / "test55.txt"), "task=push", "attempts=128",
+                           f"out_dir={tmp_path}", "tracking.position_gain=20", "retries=1"],
                           check=False, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     out = done.stdout
-    share = float(out.split("share ")[1].split(";")[0])
+    succeeded, attempts = (int(n) for n in re.search(r"(\d+) of (\d+) attempts succeeded", out).groups())
+    share = float(out.split("share ")[1].split(",")[0])
+    solved, draws = (int(n) for n in re.search(r"(\d+) of (\d+) draws of starts and goals \(1 retries each\)", out).groups())
     from torchrl_demoaug.demos.failures import REASONS
 
+    assert attempts == 128 and share == round(succeeded / attempts, 3)
+    assert solved == succeeded and succeeded < draws < attempts  # a failed draw was tried again, and not every one
     assert 0.3 < share < 1.0  # measured 0.70: some attempts fail, and each gets a reason
     failed = out.split("failed: ")[1].splitlines()[0]
     assert failed and all(re.match(r"([a-z ]+) \d+", part).group(1) in REASONS for part in failed.split(", "))
@@ -266,7 +270,7 @@ def test_import_recording_says_why_attempts_fail_and_what_they_cover(tmp_path):
     assert len(coverage) == 2  # the block's start and its goal
     for line in coverage:
         hit, reached = (int(n) for n in re.search(r"in (\d+) of the (\d+)", line).groups())
-        assert 0 < hit < reached <= 64
+        assert 0 < hit < reached <= 128
     assert (tmp_path / "test55_attempts.png").stat().st_size > 0 and (tmp_path / "test55_cut.png").stat().st_size > 0
 
 
