@@ -197,13 +197,16 @@ def retried_draws(demos: list[str], attempts: int, num_worlds: int, seed: int, r
     print()
 
 
-def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int) -> None:
+def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int, retries: tuple[int, ...] = (0,)) -> None:
     """Any VR recordings, imported with the importer's defaults as the first task whose cut they
     pass: the success share with the paper's path and with every path option, at the paper
-    presets' settings; a recording no task's cut accepts is listed with the push cut's refusal."""
+    presets' settings, for each number of ``retries`` (with retries, the share of draws kept beside
+    it); a recording no task's cut accepts is listed with the push cut's refusal."""
     all_options = {key: value for _, added, _ in PATH_OPTIONS for key, value in added.items()}
-    print("| recording | task (style) | paper path | every path option | failed attempts by reason (every option) |")
-    print("|---|---|---|---|---|")
+    columns = [f"{path}{'' if r == 0 else f', {r} retries (draws kept)'}" for r in retries
+               for path in ("paper path", "every path option")]
+    print(f"| recording | task (style) | {' | '.join(columns)} | failed attempts by reason (every option, last retries) |")
+    print("|---|---|" + "---|" * len(columns) + "---|")
     for path in paths:
         demo, refusals = None, []
         for task in ("stack", "pick_and_place", "push"):
@@ -214,15 +217,16 @@ def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int) -> N
                 refusals.append(str(error).split(": ", 1)[-1])
         name = os.path.basename(path)
         if demo is None:
-            print(f"| {name} | refused | - | - | push: {refusals[-1]} |", flush=True)
+            print(f"| {name} | refused |{' - |' * len(columns)} push: {refusals[-1]} |", flush=True)
             continue
-        shares = []
-        for options in ({}, all_options):
-            augmenter = augment_at_paper_settings(demo, options, attempts, num_worlds, seed)
-            shares.append(augmenter.success_share)
+        cells = []
+        for r in retries:
+            for options in ({}, all_options):
+                augmenter = augment_at_paper_settings(demo, options, attempts, num_worlds, seed, retries=r)
+                kept = f" ({augmenter.draws_solved / augmenter.draws:.3f})" if r else ""
+                cells.append(f"{augmenter.success_share:.3f}{kept}")
         style = f" ({demo.source['style']})" if demo.source.get("style") else ""
-        print(f"| {name} | {demo.task}{style} | {shares[0]:.3f} | {shares[1]:.3f} | {augmenter.failures.summary() or '-'} |",
-              flush=True)
+        print(f"| {name} | {demo.task}{style} | {' | '.join(cells)} | {augmenter.failures.summary() or '-'} |", flush=True)
     print()
 
 
@@ -312,7 +316,9 @@ def main() -> None:
     parser.add_argument("--path-options", action="store_true",
                         help="also the success share as each path option is added, at the paper presets' settings")
     parser.add_argument("--retries", type=int, nargs="+", default=[], metavar="K",
-                        help="also, with every path option, the attempts and draws kept at each number of retries")
+                        help="also, with every path option, the attempts and draws kept at each number of retries "
+                        "(with --recordings: their columns at each number, and --skip-retries for them alone)")
+    parser.add_argument("--skip-retries", action="store_true", help="with --retries: not the shipped demos' table")
     parser.add_argument("--recordings", nargs="+", default=[], metavar="TXT",
                         help="also VR recordings of your own: their success shares with the paper's path and every option")
     parser.add_argument("--handover", action="store_true",
@@ -329,10 +335,10 @@ def main() -> None:
         tracking_variants(args.demos, args.attempts, args.num_worlds, args.seed)
     if args.path_options:
         path_options(args.demos, args.attempts, args.num_worlds, args.seed)
-    if args.retries:
+    if args.retries and not args.skip_retries:
         retried_draws(args.demos, args.attempts, args.num_worlds, args.seed, args.retries)
     if args.recordings:
-        recordings(args.recordings, args.attempts, args.num_worlds, args.seed)
+        recordings(args.recordings, args.attempts, args.num_worlds, args.seed, tuple(args.retries or [0]))
     if args.handover:
         handovers(args.demos, args.attempts, args.seed, args.handover_steps, args.handover_gains)
     if not args.skip_speed:
