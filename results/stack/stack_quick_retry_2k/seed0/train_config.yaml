@@ -76,7 +76,7 @@ name: stack_quick_retry_2k
 seed: 0
 epochs: 63
 device: cpu
-torch_threads: 1
+torch_threads: null
 video_every: 10
 resume: null
 resume_fallback: false
