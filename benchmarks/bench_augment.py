@@ -131,6 +131,7 @@ PATH_OPTIONS = (
     ("+ contact radius 0.03", {"contact_radius": 0.03}, False),
     ("+ arrive tolerance 0.005", {"arrive_tolerance": 0.005}, False),
 )
+ALL_PATH_OPTIONS = {key: value for _, added, _ in PATH_OPTIONS for key, value in added.items()}
 
 
 def augment_at_paper_settings(demo, options: dict, attempts: int, num_worlds: int, seed: int,
@@ -175,7 +176,6 @@ def retried_draws(demos: list[str], attempts: int, num_worlds: int, seed: int, r
     """With every path option, at the paper presets' settings: the share of attempts and of draws of
     starts and goals kept as failed draws are tried again; for stack, what the kept episodes cover:
     the share of them whose top block started in the bottom block's way, against the task's draws."""
-    all_options = {key: value for _, added, _ in PATH_OPTIONS for key, value in added.items()}
     print("| demo | retries | attempts | success share (of attempts) | draws kept (of draws) | "
           "stack: kept episodes with the top block near the carry path / beside the bottom block's start | "
           "failed attempts by reason |")
@@ -185,7 +185,7 @@ def retried_draws(demos: list[str], attempts: int, num_worlds: int, seed: int, r
         for r in retries:
             in_way, won = [], []
             note = partial(_note_top_block, in_way, won) if demo.task == "stack" else None
-            augmenter = augment_at_paper_settings(demo, all_options, attempts, num_worlds, seed, note, r)
+            augmenter = augment_at_paper_settings(demo, ALL_PATH_OPTIONS, attempts, num_worlds, seed, note, r)
             covered = "-"
             if in_way:
                 (blocked, _, at_start), kept = np.concatenate(in_way).T, np.concatenate(won)
@@ -202,7 +202,6 @@ def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int, retr
     pass: the success share with the paper's path and with every path option, at the paper
     presets' settings, for each number of ``retries`` (with retries, the share of draws kept beside
     it); a recording no task's cut accepts is listed with the push cut's refusal."""
-    all_options = {key: value for _, added, _ in PATH_OPTIONS for key, value in added.items()}
     columns = [f"{path}{'' if r == 0 else f', {r} retries (draws kept)'}" for r in retries
                for path in ("paper path", "every path option")]
     print(f"| recording | task (style) | {' | '.join(columns)} | failed attempts by reason (every option, last retries) |")
@@ -221,7 +220,7 @@ def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int, retr
             continue
         cells = []
         for r in retries:
-            for options in ({}, all_options):
+            for options in ({}, ALL_PATH_OPTIONS):
                 augmenter = augment_at_paper_settings(demo, options, attempts, num_worlds, seed, retries=r)
                 kept = f" ({augmenter.draws_solved / augmenter.draws:.3f})" if r else ""
                 cells.append(f"{augmenter.success_share:.3f}{kept}")

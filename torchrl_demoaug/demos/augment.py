@@ -350,7 +350,6 @@ class DemoAugmenter:
         self.successes = 0
         self.retries = int(retries)
         self.draws = 0  # distinct draws of starts and goals attempted
-        self.draws_solved = 0
         self._drawn: list[tuple[np.ndarray, np.ndarray] | None] = [None] * sim.num_worlds  # each world's draw
         self._tries = np.zeros(sim.num_worlds, dtype=np.int64)  # attempts made at each world's current draw
         self._again = np.zeros(sim.num_worlds, dtype=bool)  # the world's next attempt repeats its draw
@@ -378,7 +377,6 @@ class DemoAugmenter:
         success = obs.is_success & ~unstable
         self.attempts += n
         self.successes += int(success.sum())
-        self.draws_solved += int(success.sum())
         self._tries += 1
         self._again = ~success & (self._tries <= self.retries)
         trajectory = np.stack([o.observation for o in observations], 1)  # [N, T+1, obs]
@@ -390,6 +388,12 @@ class DemoAugmenter:
         self.batch_reasons = np.full(n, "", dtype=object)  # the last batch's reason per world ("": a success)
         self.batch_reasons[~success] = reasons
         return stack_episodes(observations, actions, rewards), success
+
+    @property
+    def draws_solved(self) -> int:
+        """Draws of starts and goals that ended in a success: one success per draw at most (after a
+        success the world draws anew), so as many as the successes."""
+        return self.successes
 
     @property
     def success_share(self) -> float:

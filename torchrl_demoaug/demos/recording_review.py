@@ -41,7 +41,7 @@ def augment_attempts(demo: Demonstration, cfg) -> tuple[DemoAugmenter, dict]:
 
     with augmenter_for(demo, num_worlds=64, seed=cfg.seed, gripper_action_scale=cfg.gripper_action_scale,
                        noise=NoiseRanges(process=cfg.noise_process), tracking=Tracking.from_config(cfg.tracking),
-                       redraw_solved_starts=cfg.redraw_solved_starts, retries=cfg.get("retries", 0)) as augmenter:
+                       redraw_solved_starts=cfg.redraw_solved_starts, retries=cfg.retries) as augmenter:
         augmenter.attempt(cfg.attempts, keep)
     return augmenter, {key: np.concatenate(value) for key, value in parts.items()}
 
