@@ -25,6 +25,7 @@ stop:                # end before `epochs` (the results runs' rule); null: never
   success: null      # evaluation success at or above this ...
   consecutive: 3     # ... on this many evaluations in a row
   max_env_steps: null  # or once this many env steps have been collected
+  count_cloned: false  # true: the cloned actor's evaluation (algo.bc_pretrain_*) is the first of the row
 
 hydra:
   output_subdir: null  # train_config.yaml and provenance.json say what ran; a refused launch then writes nothing

@@ -27,7 +27,7 @@ from torchrl_demoaug.errors import one_line_errors
 from torchrl_demoaug.learner.agent import make_agent
 from torchrl_demoaug.learner.checkpoint import TrainingState, claim_run_directory, save_checkpoint
 from torchrl_demoaug.learner.demo_sources import initial_demo_episodes
-from torchrl_demoaug.learner.evaluation import evaluate, record_video
+from torchrl_demoaug.learner.evaluation import evaluate, evaluate_aside, record_video
 from torchrl_demoaug.learner.factories import (
     make_buffer,
     make_collector,
@@ -50,7 +50,7 @@ from torchrl_demoaug.learner.metrics import (
     saved_metrics_rows,
     stop_rule_met,
 )
-from torchrl_demoaug.learner.pretraining import clone_demonstrations
+from torchrl_demoaug.learner.pretraining import clone_demonstrations, cloning_updates
 from torchrl_demoaug.learner.provenance import RunProvenance, refuse_resume_under_other_physics
 from torchrl_demoaug.learner.replay import whole_episodes
 from torchrl_demoaug.learner.resume import load_verified_checkpoint, resume_checkpoint, run_config
@@ -96,27 +96,35 @@ def main(cfg: DictConfig) -> float:
         random_envs={"eval": eval_env},  # its episodes' starts run on from epoch to epoch
     )
     start_epoch, env_steps, wall_clock, run_id, setup_s = 0, 0, 0.0, None, None
+    cloned_success = None  # the cloned actor's evaluation (stop.count_cloned counts it), if the run clones one
     checkpoint = resume_checkpoint(run_dir, cfg.resume_fallback) if resuming else None
     if checkpoint is not None:
         saved_state = load_verified_checkpoint(checkpoint, buffer, run_dir)
         counters = training_state.restore(saved_state)
         start_epoch, env_steps, wall_clock = counters["epoch"] + 1, counters["env_steps"], counters["wall_clock"]
-        run_id = counters["run_id"]
+        run_id, cloned_success = counters["run_id"], counters.get("cloned_success")
         log.info("resuming %s at epoch %d", run_dir, start_epoch)
     else:
         setup_start = time.perf_counter()
         demos = initial_demo_episodes(cfg.demo, cfg.env, functools.partial(make_demo_simulation, cfg), cfg.seed)
         if demos is not None:
             buffer.storage.add_demos(demos)
-        if cfg.algo.get("bc_pretrain_updates", 0):
+        cloning_steps = cloning_updates(cfg.algo.get("bc_pretrain_updates", 0), cfg.algo.get("bc_pretrain_passes"),
+                                        demos.numel() if demos is not None else 0, cfg.scale.batch_size)
+        if cloning_steps:
             torch.set_num_threads(update_threads)
-            cloning = clone_demonstrations(agent, demos, cfg.algo.bc_pretrain_updates, cfg.scale.batch_size,
+            cloning = clone_demonstrations(agent, demos, cloning_steps, cfg.scale.batch_size,
                                            cfg.algo.bc_pretrain_lr, cfg.seed)
-            log.info("cloned the demo buffer into the actor: %d updates, loss %.4f", cfg.algo.bc_pretrain_updates, cloning)
+            log.info("cloned the demo buffer into the actor: %d updates of %d (%.1f passes over its %d rows), loss %.4f",
+                     cloning_steps, cfg.scale.batch_size, cloning_steps * cfg.scale.batch_size / demos.numel(),
+                     demos.numel(), cloning)
+            torch.set_num_threads(1)
+            cloned_success = evaluate_aside(eval_env, agent.policy)
+            log.info("the cloned actor succeeds in %.2f of %d evaluation episodes", cloned_success, cfg.scale.eval_episodes)
         setup_s = time.perf_counter() - setup_start
 
     provenance = RunProvenance(run_dir, cfg.device, resuming, torch_threads=update_threads, setup_s=setup_s,
-                               overrides=resume_overrides)
+                               overrides=resume_overrides, cloned_success=None if resuming else cloned_success)
     wandb_logger = make_wandb_logger(cfg.logger, run_dir, run_id)
     metrics = MetricsCSV(run_dir / "metrics.csv", saved_metrics_rows(run_dir, saved_state) if checkpoint else None)
     collector = make_collector(cfg, env, agent.exploration_policy)
@@ -127,7 +135,7 @@ def main(cfg: DictConfig) -> float:
     cycles = cfg.scale.cycles_per_epoch
     progress = tqdm(total=cfg.epochs * cycles, initial=start_epoch * cycles, desc="train", unit="cycle")
 
-    stop_reason = stop_rule_met(cfg.stop, metrics.rows)
+    stop_reason = stop_rule_met(cfg.stop, metrics.rows, cloned_success)
     for epoch in range(start_epoch, cfg.epochs if stop_reason is None else start_epoch):
         epoch_start, collect_time, update_time = time.perf_counter(), 0.0, 0.0
         losses, train_success, preplay_outcomes = [], [], []
@@ -200,11 +208,11 @@ def main(cfg: DictConfig) -> float:
         collector.set_seed(env_seed)
         state = training_state.capture(
             epoch=epoch, env_steps=env_steps, wall_clock=wall_clock, env_seed=env_seed, metrics_rows=metrics.rows,
-            run_id=wandb_logger.experiment.id if wandb_logger is not None else None,
+            run_id=wandb_logger.experiment.id if wandb_logger is not None else None, cloned_success=cloned_success,
         )
         save_checkpoint(run_dir, state, buffer)
         provenance.epoch_done(epoch)
-        stop_reason = stop_rule_met(cfg.stop, metrics.rows)
+        stop_reason = stop_rule_met(cfg.stop, metrics.rows, cloned_success)
         if stop_reason is not None:
             log.info("stopping after epoch %d: %s", epoch, stop_reason)
             break
@@ -220,7 +228,7 @@ def main(cfg: DictConfig) -> float:
         wandb_logger.experiment.finish()  # its sync hints now, so that the run's last line is the summary
     final = metrics.rows[-1]["eval_success"] if metrics.rows else float("nan")
     log.info("done: %s", run_dir)
-    log.info(run_summary(cfg.env.task, cfg.stop, metrics.rows, setup_s))
+    log.info(run_summary(cfg.env.task, cfg.stop, metrics.rows, setup_s, cloned_success))
     return float(final)
 
 

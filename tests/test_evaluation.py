@@ -76,3 +76,17 @@ def test_a_policy_that_never_moves_fails_with_that_reason():
     counts = [int(part.rsplit("(", 1)[1].rstrip(")")) for part in by_place.split(", ")]
     assert success == 0 and sum(counts) == 32 and by_place.startswith("away from the carry path 0.000")
     stack.close()
+
+
+def test_an_evaluation_aside_leaves_the_next_evaluations_starts_alone():
+    from torchrl_demoaug.envs import PandaEnv
+    from torchrl_demoaug.learner.evaluation import _rollout, evaluate_aside
+
+    def still(td):
+        return td.set("action", torch.zeros(td["observation"].shape[:-1] + (4,)))
+
+    plain, aside = PandaEnv("push", num_worlds=4, seed=5), PandaEnv("push", num_worlds=4, seed=5)
+    expected = _rollout(plain, still)["observation"][:, 0]
+    evaluate_aside(aside, still)
+    assert torch.equal(_rollout(aside, still)["observation"][:, 0], expected)  # the same starts as without it
+    assert not torch.equal(_rollout(aside, still)["observation"][:, 0], expected)  # and the stream runs on after

@@ -4,7 +4,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 
-from torchrl_demoaug.learner.pretraining import clone_demonstrations
+from torchrl_demoaug.learner.pretraining import clone_demonstrations, cloning_updates
 
 
 def agent_and_demos(episodes: int = 32, steps: int = 10):
@@ -54,3 +54,15 @@ def test_cloning_is_seeded_and_checks_its_arguments():
         clone_demonstrations(first, demos, updates=-1, batch_size=16, lr=1e-3, seed=0)
     with pytest.raises(ValueError, match="needs demo episodes"):
         clone_demonstrations(first, demos[:0], updates=5, batch_size=16, lr=1e-3, seed=0)
+
+
+def test_cloning_sized_in_passes_over_the_demo_rows():
+    assert cloning_updates(10000, None, 200_000, 256) == 10000  # no passes: the updates as given
+    assert cloning_updates(0, 12.8, 200_000, 256) == 10000  # stack's 2,000 episodes of 100 steps ...
+    assert cloning_updates(0, 12.8, 100_000, 256) == 5000  # ... as often over 50-step episodes in half the steps
+    assert cloning_updates(0, 1, 1000, 256) == 4  # rounded to whole batches
+    with pytest.raises(ValueError, match="both size the cloning"):
+        cloning_updates(100, 2.0, 1000, 256)
+    for passes in (0, -1.0, True, "2"):
+        with pytest.raises(ValueError, match="must be a number > 0"):
+            cloning_updates(0, passes, 1000, 256)

@@ -131,6 +131,10 @@ def test_a_checkpoint_continues_the_evaluation_envs_draws(randomization):
         (["+exp=stack_curriculum", "collector=process"], "preplay.curriculum needs collector=direct"),
         (["+exp=stack_curriculum", "~preplay.curriculum.step"], "preplay.curriculum lacks step"),
         (["env=push", "algo.bc_pretrain_updates=5"], "clones the demo buffer, but demo.source=none has none"),
+        (["+exp=push_quick_retry_2k", "algo.bc_pretrain_updates=100"], "both size the cloning: set one of them"),
+        (["+exp=push_quick_retry_2k", "algo.bc_pretrain_passes=0"], "algo.bc_pretrain_passes=0 must be a number > 0"),
+        (["+exp=push_quick_retry_2k", "algo.bc_pretrain_passes=null"], "stop.count_cloned=true counts the cloned actor's"),
+        (["+exp=push_quick_retry_2k", "stop.consecutive=1"], "stop.count_cloned=true needs stop.consecutive >= 2"),
         (["env=push", "seed=-1"], "seed=-1 must be an integer >= 0"),
         (["env=push", "seed=abc"], "seed='abc' must be an integer >= 0"),
         (["env=push", "env.clock=1"], "env.clock=1 must be true or false"),
@@ -238,6 +242,26 @@ def test_the_stop_rule_waits_for_consecutive_evaluations_or_the_budget():
     float32_share = "0.8999999761581421"
     assert "2 evaluations in a row" in stop_rule_met(stop, [{"eval_success": float32_share, "env_steps": 1}] * 2)
     assert stop_rule_met(stop, [{"eval_success": 0.875, "env_steps": 1}] * 2) is None
+
+
+def test_the_cloned_actors_evaluation_counts_first_only_when_asked():
+    from omegaconf import OmegaConf
+
+    from torchrl_demoaug.learner.metrics import run_summary, stop_rule_met
+
+    stop = OmegaConf.create({"success": 0.92, "consecutive": 2, "max_env_steps": None, "count_cloned": True})
+    first = [{"eval_success": 0.95, "env_steps": 8000, "wall_clock_s": 20.0}]
+    assert stop_rule_met(stop, [], cloned_success=1.0) is None  # never before an epoch: the record needs one
+    assert "(the first of them the cloned actor's" in stop_rule_met(stop, first, cloned_success=0.93)
+    assert run_summary("push", stop, first, 60, cloned_success=0.93) == (
+        "push SOLVED: evaluation success 0.93, 0.95 in the last evaluations (bar 0.92), after 8,000 env steps "
+        "and 0.3 min of training (+1.0 min making the demo buffer)")
+    assert stop_rule_met(stop, first, cloned_success=0.91) is None  # below the bar: the next epoch decides
+    assert stop_rule_met(stop, first, cloned_success=None) is None  # a run that cloned nothing
+    second = [*first, {"eval_success": 0.97, "env_steps": 16000}]
+    assert stop_rule_met(stop, second, cloned_success=0.0).endswith("2 evaluations in a row")  # the epochs' own two
+    stop.count_cloned = False
+    assert stop_rule_met(stop, first, cloned_success=1.0) is None
 
 
 def test_the_cloning_weight_decays_with_the_runs_env_steps(tmp_path):

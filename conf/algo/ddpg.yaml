@@ -11,4 +11,5 @@ bc_weight: 0.0         # > 0: Q-filtered behaviour cloning on demo rows (Nair et
 bc_q_filter: true      # false: clone every demo row, not only those the critic rates above the policy's action
 bc_half_life_env_steps: null  # the cloning weight halves every this many env steps (null: constant)
 bc_pretrain_updates: 0   # > 0: the actor cloned on the demo buffer this many steps before the first episode
+bc_pretrain_passes: null  # or: as many steps as this many passes over the demo buffer's rows (then updates 0)
 bc_pretrain_lr: 0.001     # ... at this Adam learning rate (learner/pretraining.py)

@@ -1,12 +1,17 @@
 # @package _global_
-# stack_quick_retry with twice the demo buffer (2,000 augmented episodes): more of the hard draws,
-# the top block beside the bottom one or on its carry path, to clone from; about 3 more minutes of
-# augmentation (docs/RESULTS.md, "Stack"). Not the paper's method.
+# Stack from the VR demo with the one recipe (conf/recipe/quick_retry_2k.yaml): the hard draws,
+# the top block beside the bottom one or on its carry path, reach the buffer and are cloned from
+# (docs/RESULTS.md, "Stack"). Not the paper's method.
 defaults:
-  - stack_quick_retry
+  - stack_human
+  - /recipe: quick_retry_2k
   - _self_
 demo:
-  n_episodes: 2000
+  tracking:
+    position_gain: 20.0  # keeps 0.62-0.66 of the stack attempts instead of 0.50 (docs/BENCHMARKS.md)
 buffer:
-  max_demo_episodes: 2000
+  max_agent_episodes: 10000  # the budget's 10,000 episodes of 100 steps
+stop:
+  max_env_steps: 1000000
+epochs: 63
 name: stack_quick_retry_2k

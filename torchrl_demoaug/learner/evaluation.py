@@ -61,6 +61,16 @@ def evaluate(env, policy, exploration=None) -> float:
     return _share(_rollout(env, policy, exploration)["next", "is_success"][:, -1])
 
 
+def evaluate_aside(env, policy) -> float:
+    """As ``evaluate``, leaving ``env``'s random streams where they were: an extra evaluation (the
+    cloned actor's, before the first episode) leaves the run's epochs to evaluate on the starts
+    they would have without it (the deterministic policy draws nothing from the process's streams)."""
+    stream = env.random_state()
+    success = evaluate(env, policy)
+    env.load_random_state(stream)
+    return success
+
+
 def evaluate_blocks(env, policy, exploration=None) -> tuple[float, list[float]]:
     """As ``evaluate``, and for each block (stack: bottom, top) the share of episodes
     that end with it within the task's distance of its own goal."""

@@ -18,6 +18,7 @@ from torchrl_demoaug.learner.agent import Agent
 from torchrl_demoaug.learner.demo_sources import SOURCES, load_demonstration, tracking_of
 from torchrl_demoaug.learner.loss import DDPGHERLoss, cloning_weight
 from torchrl_demoaug.learner.preplay import PrePlay, PrePlayEnv, ReverseCurriculum
+from torchrl_demoaug.learner.pretraining import cloning_updates
 from torchrl_demoaug.learner.replay import make_replay_buffer
 from torchrl_demoaug.sim import check_backend
 from torchrl_demoaug.sim.randomization import Randomization
@@ -28,7 +29,7 @@ from torchrl_demoaug.tasks import TASKS, Task, make_task
 SHARED_ALGO_KEYS = {"name", "gamma", "lr_actor", "lr_critic", "tau", "target_update_every", "hidden", "critic_layer_norm", "norm_eps", "norm_clip"}
 ALGO_KEYS = {
     "ddpg": {"action_l2", "clip_target", "noise_sigma", "random_action_share", "bc_weight", "bc_q_filter",
-             "bc_half_life_env_steps", "bc_pretrain_updates", "bc_pretrain_lr"},
+             "bc_half_life_env_steps", "bc_pretrain_updates", "bc_pretrain_passes", "bc_pretrain_lr"},
     "td3": {"policy_noise", "noise_clip", "policy_delay", "noise_sigma", "random_action_share"},
     "sac": {"alpha_init", "lr_alpha"},
 }
@@ -68,9 +69,19 @@ def validate(cfg: DictConfig) -> None:
     if not (isinstance(pretrain, int) and pretrain >= 0) or cfg.algo.get("bc_pretrain_lr", 1.0) <= 0:
         raise ValueError(f"algo.bc_pretrain_updates={pretrain} must be an integer >= 0 and "
                          f"algo.bc_pretrain_lr={cfg.algo.get('bc_pretrain_lr')} > 0")
-    if pretrain and cfg.demo.source in ("none", "generated_successes"):
-        raise ValueError(f"algo.bc_pretrain_updates={pretrain} clones the demo buffer, but demo.source="
-                         f"{cfg.demo.source} has none at the start: set it to 0 or choose demo=human")
+    passes = cfg.algo.get("bc_pretrain_passes")
+    cloning_updates(pretrain, passes, 1, 1)  # both set, or passes <= 0, fails here
+    if (pretrain or passes) and cfg.demo.source in ("none", "generated_successes"):
+        key = f"algo.bc_pretrain_updates={pretrain}" if pretrain else f"algo.bc_pretrain_passes={passes}"
+        raise ValueError(f"{key} clones the demo buffer, but demo.source="
+                         f"{cfg.demo.source} has none at the start: set it to 0 / null or choose demo=human")
+    if cfg.stop.get("count_cloned"):
+        if not (pretrain or passes):
+            raise ValueError("stop.count_cloned=true counts the cloned actor's evaluation, but the run clones none: "
+                             "set algo.bc_pretrain_updates or algo.bc_pretrain_passes, or stop.count_cloned=false")
+        if cfg.stop.consecutive < 2:
+            raise ValueError(f"stop.count_cloned=true needs stop.consecutive >= 2 (it is {cfg.stop.consecutive}): "
+                             "a run stopped by the cloned actor's evaluation alone would train no epoch")
     delay = cfg.algo.get("policy_delay", 1)
     if not (isinstance(delay, int) and delay >= 1):
         raise ValueError(f"algo.policy_delay={delay} must be an integer >= 1 (1: every update, 2: TD3's delay)")

@@ -157,26 +157,42 @@ def log_epoch_to_wandb(wandb_logger, row: dict, epoch: int, video: Path | None =
 SHARE_TOLERANCE = 1e-6  # far below one episode in a thousand, far above float32's rounding of a share
 
 
-def stop_rule_met(stop, rows: list[dict]) -> str | None:
-    """Why the run should stop now (``stop`` in conf/train.yaml), or None to go on.
+def _recent_successes(stop, rows: list[dict], cloned_success: float | None) -> list[float]:
+    """The last ``stop.consecutive`` evaluation successes; with ``stop.count_cloned``, the cloned
+    actor's evaluation (before the first episode) comes first in the sequence."""
+    successes = [float(row["eval_success"]) for row in rows]
+    if stop.get("count_cloned") and cloned_success is not None:
+        successes = [cloned_success, *successes]
+    return successes[-stop.consecutive:]
 
-    ``rows``: the metrics so far (numbers, or their text when read back on resume).
-    """
-    if stop.max_env_steps is not None and rows and float(rows[-1]["env_steps"]) >= stop.max_env_steps:
-        return f"env-step budget {stop.max_env_steps} reached"
-    recent = [float(row["eval_success"]) for row in rows[-stop.consecutive :]]
+
+def _solved(stop, recent: list[float]) -> bool:
     # Runs made before evaluate() counted its successes logged float32 means (36 of 40 as
     # 0.89999998): a share within SHARE_TOLERANCE of the bar is at it (plot.py reads them alike).
-    if stop.success is not None and len(recent) == stop.consecutive and min(recent) >= stop.success - SHARE_TOLERANCE:
-        return f"eval success >= {stop.success} on {stop.consecutive} evaluations in a row"
+    return stop.success is not None and len(recent) == stop.consecutive and min(recent) >= stop.success - SHARE_TOLERANCE
+
+
+def stop_rule_met(stop, rows: list[dict], cloned_success: float | None = None) -> str | None:
+    """Why the run should stop now (``stop`` in conf/train.yaml), or None to go on.
+
+    ``rows``: the metrics so far (numbers, or their text when read back on resume);
+    ``cloned_success``: the cloned actor's evaluation, if the run cloned one.
+    """
+    if not rows:  # the cloned actor's evaluation alone never ends a run: its record needs an epoch
+        return None
+    if stop.max_env_steps is not None and float(rows[-1]["env_steps"]) >= stop.max_env_steps:
+        return f"env-step budget {stop.max_env_steps} reached"
+    if _solved(stop, _recent_successes(stop, rows, cloned_success)):
+        counted = " (the first of them the cloned actor's, before any episode)" if len(rows) < stop.consecutive else ""
+        return f"eval success >= {stop.success} on {stop.consecutive} evaluations in a row{counted}"
     return None
 
 
-
-def run_summary(task: str, stop, rows: list[dict], setup_s: float | None = None) -> str:
+def run_summary(task: str, stop, rows: list[dict], setup_s: float | None = None,
+                cloned_success: float | None = None) -> str:
     """The one line a run ends with: solved (its success stop rule met on its last evaluations) or
     not, after how many env steps and minutes; ``setup_s``: the seconds spent before the first
-    epoch (the demo buffer's augmentation), told beside the training's."""
+    epoch (the demo buffer's augmentation and cloning), told beside the training's."""
     if not rows:
         return f"{task}: no epoch trained"
     last, best = rows[-1], max(float(row["eval_success"]) for row in rows)
@@ -184,8 +200,9 @@ def run_summary(task: str, stop, rows: list[dict], setup_s: float | None = None)
     cost = f"{int(float(last['env_steps'])):,} env steps and {minutes:.1f} min of training"
     if setup_s:
         cost += f" (+{setup_s / 60:.1f} min making the demo buffer)"
-    recent = [float(row["eval_success"]) for row in rows[-stop.consecutive:]]
-    if stop.success is not None and len(recent) == stop.consecutive and min(recent) >= stop.success - SHARE_TOLERANCE:
-        return (f"{task} SOLVED: evaluation success {', '.join(f'{s:.2f}' for s in recent)} in the last "
-                f"{stop.consecutive} epochs (bar {stop.success:g}), after {cost}")
+    recent = _recent_successes(stop, rows, cloned_success)
+    if _solved(stop, recent):
+        where = "in the last evaluations" if len(rows) < stop.consecutive else f"in the last {stop.consecutive} epochs"
+        return (f"{task} SOLVED: evaluation success {', '.join(f'{s:.2f}' for s in recent)} {where} "
+                f"(bar {stop.success:g}), after {cost}")
     return f"{task} not solved: final evaluation success {float(last['eval_success']):.2f} (best {best:.2f}), after {cost}"

@@ -16,6 +16,21 @@ from tensordict import TensorDictBase
 from torchrl_demoaug.learner.agent import Agent
 
 
+def cloning_updates(updates: int, passes: float | None, demo_rows: int, batch_size: int) -> int:
+    """How many cloning steps a run takes: ``updates``, or, when ``passes`` is set, as many batches
+    as ``passes`` times the demo buffer's rows (``algo.bc_pretrain_passes``): a buffer of
+    half-length episodes (push, pick-and-place: 50 steps against stack's 100) is fitted as often
+    in half the steps."""
+    if passes is None:
+        return updates
+    if updates:
+        raise ValueError(f"algo.bc_pretrain_updates={updates} and algo.bc_pretrain_passes={passes} both size the "
+                         "cloning: set one of them (the other to 0 / null)")
+    if isinstance(passes, bool) or not isinstance(passes, int | float) or passes <= 0:
+        raise ValueError(f"algo.bc_pretrain_passes={passes!r} must be a number > 0 (or null: algo.bc_pretrain_updates)")
+    return round(passes * demo_rows / batch_size)
+
+
 def clone_demonstrations(agent: Agent, demos: TensorDictBase, updates: int, batch_size: int, lr: float,
                          seed: int) -> float:
     """Fit ``agent``'s normaliser to ``demos [E, T]`` and, for ``updates`` Adam steps at ``lr``,
@@ -28,16 +43,19 @@ def clone_demonstrations(agent: Agent, demos: TensorDictBase, updates: int, batc
         raise ValueError("algo.bc_pretrain_updates > 0 needs demo episodes: choose a demo source (demo=human)")
     agent.normalizer.update(rows["observation"], rows["desired_goal"])
     device = next(agent.actor.parameters()).device
+    # The statistics stay fixed while the actor is fitted: normalise every row once, not every batch.
+    action_key = agent.actor.out_keys[0]
+    with torch.no_grad():
+        rows = agent.normalizer(rows.select("observation", "desired_goal", action_key).to(device))
+    inputs = rows.select(*agent.actor.in_keys)
+    targets = rows.get(action_key)
     optimizer = torch.optim.Adam(agent.actor.parameters(), lr=lr)
     generator = torch.Generator().manual_seed(seed)
-    action_key = agent.actor.out_keys[0]
     recent = []
     for _ in range(updates):
-        index = torch.randint(rows.shape[0], (batch_size,), generator=generator)
-        batch = agent.normalizer(rows[index].select("observation", "desired_goal", action_key).to(device))
-        target = batch.get(action_key)
-        predicted = agent.actor(batch.exclude(action_key)).get(action_key)
-        loss = (predicted - target).pow(2).sum(-1).mean()
+        index = torch.randint(rows.shape[0], (batch_size,), generator=generator).to(device)
+        predicted = agent.actor(inputs[index]).get(action_key)
+        loss = (predicted - targets[index]).pow(2).sum(-1).mean()
         optimizer.zero_grad()
         loss.backward()
         optimizer.step()

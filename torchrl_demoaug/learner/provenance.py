@@ -67,12 +67,13 @@ def refuse_resume_under_other_physics(run_dir: Path) -> None:
 
 class RunProvenance:
     def __init__(self, run_dir: Path, device: str, resuming: bool, torch_threads: int, setup_s: float | None = None,
-                 overrides: list[str] | None = None):
+                 overrides: list[str] | None = None, cloned_success: float | None = None):
         """Nothing is written until the first epoch of this stretch ends: a launch that fails before
         then leaves the run's record as it was. ``overrides``: what a resume changed (train.py allows
         the safe keys only). ``torch_threads``: the intra-op threads the updates run on (train.py collects on one and
         sets the updates' count per phase, so the process's count at any one moment would not tell).
-        ``setup_s``: the seconds this stretch spent before its first epoch (making the demo buffer)."""
+        ``setup_s``: the seconds this stretch spent before its first epoch (making the demo buffer and
+        cloning it); ``cloned_success``: the cloned actor's evaluation, when this stretch cloned one."""
         self.path = Path(run_dir) / FILE
         if resuming and self.path.is_file():
             self.record = json.loads(self.path.read_text())
@@ -99,6 +100,7 @@ class RunProvenance:
                 "load_average_at_start": round(os.getloadavg()[0], 2),
                 "max_load_average": None,
                 "setup_s": None if setup_s is None else round(setup_s, 1),
+                "cloned_eval_success": cloned_success,
                 "overrides": list(overrides or []),
                 "started": _now(),
                 "ended": None,
