@@ -39,7 +39,9 @@ def main() -> None:
     parser.add_argument("roots", nargs="+", type=Path)
     parser.add_argument("--out", type=Path, default=Path("learning_curves.png"))
     parser.add_argument("--x", dest="x_key", choices=list(X_LABELS), default="epoch",
-                        help="wall_clock_s: each run's own training time (on a shared machine, as its provenance says)")
+                        help="wall_clock_s: each run's own training time (on a shared machine, as its provenance says); "
+                             "wall_clock_with_buffer_s: the same after the run's demo buffer and cloning "
+                             "(provenance setup_s; 0 in records made before it was kept)")
     parser.add_argument("--y", dest="y_key", choices=list(Y_LABELS), default="eval_success",
                         help="curve to draw; the printed table is always the deterministic evaluation")
     parser.add_argument("--threshold", type=float, default=0.8)

@@ -51,6 +51,19 @@ def test_training_success_and_wall_clock_curves_and_an_empty_directory(tmp_path)
     assert failed.returncode != 0 and "no metrics.csv under" in failed.stderr
 
 
+def test_the_wall_clock_with_the_demo_buffer_starts_after_the_runs_setup(tmp_path):
+    import json
+
+    write_run(tmp_path / "with" / "s0", "cloned", [0.9, 1.0])
+    (tmp_path / "with" / "s0" / "provenance.json").write_text(json.dumps({"segments": [{"setup_s": 75.5}, {"setup_s": None}]}))
+    write_run(tmp_path / "without" / "s0", "older", [0.5])  # a record made before setup_s was kept
+    runs = load_runs([tmp_path])
+    assert runs["cloned"][0]["wall_clock_with_buffer_s"].tolist() == [85.5, 95.5]  # the first segment's setup
+    assert runs["older"][0]["wall_clock_with_buffer_s"].tolist() == [10.0]
+    run_plot(str(tmp_path), "--x", "wall_clock_with_buffer_s", "--out", str(tmp_path / "total.png"))
+    assert (tmp_path / "total.png").stat().st_size > 0
+
+
 def test_a_reference_is_drawn_on_the_episode_axis_and_its_threshold_epoch_reported(tmp_path):
     write_run(tmp_path / "runs" / "s0", "push", [0.1, 0.2, 0.3])
     reference = tmp_path / "reference.csv"

@@ -43,18 +43,19 @@ def clone_demonstrations(agent: Agent, demos: TensorDictBase, updates: int, batc
         raise ValueError("algo.bc_pretrain_updates > 0 needs demo episodes: choose a demo source (demo=human)")
     agent.normalizer.update(rows["observation"], rows["desired_goal"])
     device = next(agent.actor.parameters()).device
-    # The statistics stay fixed while the actor is fitted: normalise every row once, not every batch.
+    # The statistics stay fixed while the actor is fitted: every row is normalised once, and the
+    # actor's module is called on plain tensors (a TensorDict per batch cost a sixth of each step).
     action_key = agent.actor.out_keys[0]
     with torch.no_grad():
         rows = agent.normalizer(rows.select("observation", "desired_goal", action_key).to(device))
-    inputs = rows.select(*agent.actor.in_keys)
+    inputs = [rows.get(key) for key in agent.actor.in_keys]
     targets = rows.get(action_key)
     optimizer = torch.optim.Adam(agent.actor.parameters(), lr=lr)
     generator = torch.Generator().manual_seed(seed)
     recent = []
     for _ in range(updates):
         index = torch.randint(rows.shape[0], (batch_size,), generator=generator).to(device)
-        predicted = agent.actor(inputs[index]).get(action_key)
+        predicted = agent.actor.module(*(tensor[index] for tensor in inputs))
         loss = (predicted - targets[index]).pow(2).sum(-1).mean()
         optimizer.zero_grad()
         loss.backward()

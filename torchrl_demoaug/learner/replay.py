@@ -109,7 +109,10 @@ class AgentAndDemoStorage(Storage):
             ep, t, g = episode[rows], step[rows], goal_step[rows]
             picked = storage.get((ep, t)).select(*TRANSITION_KEYS)
             relabel = g >= 0
-            picked.set("hindsight_goal", storage.get((ep, g.clamp(min=0)))["next", "achieved_goal"])
+            # One leaf gathered for the hindsight goals, not every key of the rows: LazyTensorStorage
+            # has no per-key get, so its TensorDict (``_storage``) is read directly.
+            achieved = storage._storage.get(("next", "achieved_goal"))
+            picked.set("hindsight_goal", achieved[ep, g.clamp(min=0)])
             picked.set("relabel", relabel)
             picked.set("from_demo", torch.full_like(relabel, src == DEMO))
             parts.append(picked)

@@ -12,7 +12,8 @@ matplotlib.use("Agg")  # figures are written to files, never shown
 import matplotlib.pyplot as plt
 import numpy as np
 
-X_LABELS = {"epoch": "epoch", "episodes": "episodes", "env_steps": "env steps", "wall_clock_s": "wall clock (s)"}
+X_LABELS = {"epoch": "epoch", "episodes": "episodes", "env_steps": "env steps", "wall_clock_s": "wall clock (s)",
+            "wall_clock_with_buffer_s": "wall clock with the demo buffer (s)"}
 Y_LABELS = {
     "eval_success": "success rate (deterministic policy)",
     "train_success": "success rate (training episodes, with exploration)",

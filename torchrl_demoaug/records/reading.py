@@ -33,6 +33,14 @@ def is_cut(run_dir: Path) -> bool:
     return provenance.is_file() and json.loads(provenance.read_text()).get("status") == "cut"
 
 
+def setup_seconds(run_dir: Path) -> float:
+    """What the run spent before its first epoch (making the demo buffer, cloning), from its
+    provenance; 0 for records made before it was kept."""
+    provenance = run_dir / "provenance.json"
+    segments = json.loads(provenance.read_text()).get("segments") if provenance.is_file() else None
+    return float((segments or [{}])[0].get("setup_s") or 0.0)
+
+
 def load_runs(roots: list[Path], include_cut: bool = False) -> dict[str, list[dict[str, np.ndarray]]]:
     """``{experiment name: [one dict of columns per seed]}``."""
     runs = defaultdict(list)
@@ -52,6 +60,7 @@ def load_runs(roots: list[Path], include_cut: bool = False) -> dict[str, list[di
                 for key in SHARE_COLUMNS:
                     # Older runs logged float32 means (36 of 40 as 0.89999998): read them as the shares they are.
                     columns[key] = np.round(columns[key], 6)
+                columns["wall_clock_with_buffer_s"] = columns["wall_clock_s"] + setup_seconds(path.parent)
                 columns["record"] = path.parent  # where final_policies reads evaluation.json and provenance.json
                 runs[experiment_name(cfg)].append(columns)
     if not runs:
