@@ -135,6 +135,28 @@ def test_normaliser_goals_are_relabelled_like_sampled_rows():
     assert not _buffer(her=False).sampler.goals_as_sampled(episodes).ne(episodes["desired_goal"]).any()
 
 
+def test_a_hindsight_goal_can_be_the_state_right_after_the_first_step():
+    # The goal step of a row at step t is drawn from t..T-1: at t = 0 it is 0 (the next state of
+    # step 0, whose achieved goal's second coordinate is 0.01 in _episodes) about 0.8 / T of the time.
+    rb = _buffer(her=True, seed=7)
+    episodes = _episodes(400, offset=0)
+    first_step_goals = rb.sampler.goals_as_sampled(episodes)[:, 0]
+    next_of_step_0 = (first_step_goals[:, 1] - 0.01).abs() < 1e-6
+    assert 15 <= int(next_of_step_0.sum()) <= 50  # 400 x 0.8 / 10 = 32 expected (+-3 SD)
+    assert torch.equal(first_step_goals[next_of_step_0], episodes["next", "achieved_goal"][next_of_step_0, 0])
+
+
+def test_the_storage_saves_into_a_new_nested_directory_and_over_its_last_save(tmp_path):
+    rb = _buffer(seed=3)
+    where = tmp_path / "run" / "checkpoint" / "storage"
+    rb.storage.dumps(where)  # the parents made
+    rb.storage.dumps(where)  # a checkpoint saved again over the last
+    restored = make_replay_buffer(make_task("push").compute_reward, max_agent_episodes=50, max_demo_episodes=20,
+                                  batch_size=256, demo_share=0.25, seed=3)
+    restored.storage.loads(where)
+    assert len(restored) == len(rb) and restored.storage.num_demo_episodes() == 5
+
+
 def test_demo_of_another_length_is_refused():
     rb = _buffer()
     with pytest.raises(ValueError, match="another task"):

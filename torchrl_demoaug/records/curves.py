@@ -22,7 +22,8 @@ Y_LABELS = {
 
 def draw_mean_and_band(ax, x, mean, std, label: str, line: str = "-", color=None, alpha: float = 0.2) -> None:
     """The seed mean, and a one-std band clipped to the [0, 1] a success rate lives in."""
-    drawn = ax.plot(x, mean, line, color=color, label=label)[0]
+    # A run stopped after its first evaluation is one point: a marker, since a line of one point draws nothing.
+    drawn = ax.plot(x, mean, line, color=color, label=label, marker="o" if len(x) == 1 else None)[0]
     ax.fill_between(x, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), color=drawn.get_color(), alpha=alpha)
 
 
