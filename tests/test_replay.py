@@ -89,6 +89,9 @@ def test_her_goals_are_future_achieved_goals_and_rewards_recomputed():
     goal_step = (relabelled["desired_goal"][:, 1] * 100).round() - 1
     step = (relabelled["achieved_goal"][:, 1] * 100).round()
     assert (goal_step >= step).all() and (goal_step <= T - 1).all()
+    # ... the next state of step 0 included: 200 rows at step 0 x 0.8 x 1/10 = 16 expected (>= 4: -3 SD)
+    assert int((goal_step[step == 0] == 0).sum()) >= 4
+    assert torch.equal(relabelled["next", "desired_goal"], relabelled["desired_goal"])  # the bootstrap's goal too
     # "future": the goal step uniform over t..T-1, so the last step and the row's own step each
     # come with probability 1/(T-t), 0.293 averaged over t (a "final" or "next" strategy: 1.0).
     # Bars +-3.5 standard deviations (0.011 at n ~ 1,600); measured 0.315 and 0.289.
@@ -103,6 +106,54 @@ def test_her_goals_are_future_achieved_goals_and_rewards_recomputed():
 def test_no_her_keeps_every_goal():
     rb = _buffer(demo_share=0.0, her=False)
     assert not rb.sample()["relabel"].any()
+    default = make_replay_buffer(make_task("push").compute_reward, max_agent_episodes=8, max_demo_episodes=1,
+                                 batch_size=500, demo_share=0.0, seed=0)
+    default.extend(whole_episodes(_episodes(8, offset=0)))
+    assert default.sample()["relabel"].any()  # HER unless asked otherwise
+
+
+def test_rows_come_from_every_episode_and_a_seed_repeats_them():
+    rb, again = _buffer(demo_share=0.5, seed=4), _buffer(demo_share=0.5, seed=4)
+    sample = rb.sample()
+    agent_episodes = sample["achieved_goal"][~sample["from_demo"], 0].unique()
+    demo_episodes = sample["achieved_goal"][sample["from_demo"], 0].unique()
+    assert len(agent_episodes) == 8 and len(demo_episodes) == 5  # all 8 agent and 5 demo episodes drawn
+    assert torch.equal(sample["observation"], again.sample()["observation"])
+
+
+def test_sampling_before_any_episode_says_so():
+    rb = make_replay_buffer(make_task("push").compute_reward, max_agent_episodes=8, max_demo_episodes=4,
+                            batch_size=64, demo_share=0.25, seed=0)
+    with pytest.raises(RuntimeError, match="^the agent storage is empty: collect episodes before sampling$"):
+        rb.sample()
+
+
+def test_without_demo_episodes_every_row_is_the_agents():
+    rb = make_replay_buffer(make_task("push").compute_reward, max_agent_episodes=8, max_demo_episodes=4,
+                            batch_size=64, demo_share=0.25, seed=0)
+    rb.extend(whole_episodes(_episodes(8, offset=0)))
+    sample = rb.sample()
+    assert sample.shape == (64,) and not sample["from_demo"].any()
+
+
+def test_the_demo_storage_fills_round_robin_once_full():
+    rb = make_replay_buffer(make_task("push").compute_reward, max_agent_episodes=8, max_demo_episodes=6,
+                            batch_size=8, demo_share=1.0, seed=0)
+    for first, count in ((0, 4), (10, 4), (20, 5)):  # 4, then 4 wrapping round by 2, then 5 more
+        rb.storage.add_demos(whole_episodes(_episodes(count, offset=first)))
+    stored = rb.storage.demo.get(torch.arange(6))["achieved_goal"][:, 0, 0].tolist()
+    # slots 0-5 after 0-3; then 10, 11 in 4, 5 and 12, 13 in 0, 1; then 20-23 in 2-5 and 24 in 0
+    assert stored == [24, 13, 20, 21, 22, 23]
+    assert rb.storage.num_demo_episodes() == 6
+
+
+def test_a_share_of_relabelled_rows_is_a_probability():
+    from torchrl_demoaug.learner.replay import DemoShareSampler
+
+    assert DemoShareSampler().her_ratio == 0.8  # HER's k = 4 by default
+    DemoShareSampler(her_ratio=1.0)  # every agent row relabelled: allowed
+    with pytest.raises(ValueError, match=r"her_ratio must be in \[0, 1\], got 1.5"):
+        DemoShareSampler(her_ratio=1.5)
 
 
 def test_unstable_episodes_are_not_stored():
@@ -117,7 +168,7 @@ def test_a_row_that_is_not_one_whole_episode_is_refused():
     # A world reset mid-row (its episode ended at step 3): its rows no longer line up with episodes.
     episodes = _episodes(4, offset=0)
     episodes["next", "done"][1, 3] = True
-    with pytest.raises(RuntimeError, match=r"row 1 ends at steps \[3, 9\]"):
+    with pytest.raises(RuntimeError, match=r"row 1 ends at steps \[3, 9\], not only at 9\): each batch must start from a reset of every world$"):
         whole_episodes(episodes)
 
 
@@ -149,18 +200,23 @@ def test_a_hindsight_goal_can_be_the_state_right_after_the_first_step():
 def test_the_storage_saves_into_a_new_nested_directory_and_over_its_last_save(tmp_path):
     rb = _buffer(seed=3)
     where = tmp_path / "run" / "checkpoint" / "storage"
-    rb.storage.dumps(where)  # the parents made
-    rb.storage.dumps(where)  # a checkpoint saved again over the last
+    for _ in range(2):  # the parents made; then a checkpoint saved again over the last
+        rb.storage.dumps(where)
+        rb.sampler.dumps(where.parent / "sampler")
     restored = make_replay_buffer(make_task("push").compute_reward, max_agent_episodes=50, max_demo_episodes=20,
-                                  batch_size=256, demo_share=0.25, seed=3)
+                                  batch_size=256, demo_share=0.25, seed=99)
     restored.storage.loads(where)
+    restored.sampler.loads(where.parent / "sampler")
     assert len(restored) == len(rb) and restored.storage.num_demo_episodes() == 5
+    assert torch.equal(restored.sample()["observation"], rb.sample()["observation"])  # the sampler's stream too
 
 
 def test_demo_of_another_length_is_refused():
     rb = _buffer()
-    with pytest.raises(ValueError, match="another task"):
+    with pytest.raises(ValueError, match="demo episodes have 5 steps but stored episodes have 10: was the demo buffer generated for another task"):
         rb.storage.add_demos(whole_episodes(_episodes(2, offset=0))[:, :5])
+    with pytest.raises(ValueError, match="agent episodes have 5 steps but stored episodes have 10"):
+        rb.extend(whole_episodes(_episodes(2, offset=0))[:, :5])
 
 
 def test_share_outside_unit_interval_is_refused():

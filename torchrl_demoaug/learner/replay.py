@@ -239,7 +239,7 @@ class DemoShareSampler(Sampler):
         torch.save(self.state_dict(), path / "sampler_state.pt")
 
     def loads(self, path) -> None:
-        self.load_state_dict(torch.load(Path(path) / "sampler_state.pt", weights_only=False))
+        self.load_state_dict(torch.load(Path(path) / "sampler_state.pt", weights_only=True))  # floats and a generator state
 
 
 class HindsightRelabel(Transform):
