@@ -627,3 +627,31 @@ def test_a_push_from_behind_augments():
     _, success = augmenter.run_batch()
     sim.close()
     assert success.mean() >= 0.24, f"{success.sum()} of {success.size} attempts succeeded"
+
+
+def test_generate_returns_exactly_the_successes_asked_for_seeded_and_with_its_noise():
+    demo = load_shipped("push_pickup")
+
+    def actions(**options):
+        sim = TaskSimulation(make_task("push"), num_worlds=4, seed=0)
+        episodes = generate(sim, demo, 2, seed=3, **options)
+        sim.close()
+        assert episodes.batch_size[0] == 2  # exactly n_success, not an error at the count
+        return episodes["action"]
+
+    assert torch.equal(actions(), actions())  # the seed reaches the augmenter
+    assert not torch.equal(actions(), actions(ou_dt=0.05))  # the Euler step's dt reaches the noise ...
+    silent = actions(sigma_range=(0.0, 0.0))
+    assert torch.equal(silent, actions(sigma_range=(0.0, 0.0), ou_dt=0.05))  # ... and sigma 0 silences it at any dt
+
+
+def test_attempt_and_collect_refuse_a_count_below_one_and_run_one_batch_for_one():
+    sim = TaskSimulation(make_task("push"), num_worlds=2, seed=0)
+    augmenter = DemoAugmenter(sim, load_shipped("push_pickup"), NoiseRanges(), seed=0)
+    with pytest.raises(ValueError, match="^n must be >= 1, got 0$"):
+        augmenter.attempt(0)
+    with pytest.raises(ValueError, match="^n_success must be >= 1, got 0$"):
+        augmenter.collect(0)
+    augmenter.attempt(1)
+    sim.close()
+    assert augmenter.attempts == 2  # one whole batch of both worlds
