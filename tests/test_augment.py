@@ -655,3 +655,13 @@ def test_attempt_and_collect_refuse_a_count_below_one_and_run_one_batch_for_one(
     augmenter.attempt(1)
     sim.close()
     assert augmenter.attempts == 2  # one whole batch of both worlds
+
+
+def test_collect_gathers_its_count_over_batches_and_counts_its_own_attempts_against_the_cap():
+    sim = TaskSimulation(make_task("push"), num_worlds=2, seed=0)
+    augmenter = DemoAugmenter(sim, load_shipped("push_pickup"), NoiseRanges(), seed=0)
+    assert augmenter.collect(5).batch_size[0] == 5  # at most 2 a batch: three batches or more, exactly 5 kept
+    before = augmenter.attempts
+    augmenter.collect(100, max_attempts=4)  # a cap on this call's attempts, not the augmenter's
+    sim.close()
+    assert augmenter.attempts == before + 4
