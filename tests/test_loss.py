@@ -154,7 +154,11 @@ def test_the_critic_target_is_the_clipped_one_step_return_of_the_target_networks
     each hold."""
     cfg, agent, loss, optimizer = _learner("ddpg")
     gamma = cfg.algo.gamma
-    _one_update(agent, loss, optimizer, 0, 1)  # the online networks move away from the targets
+    targets = _snapshot(loss.target_value_network_params), _snapshot(loss.target_actor_network_params)
+    _one_update(agent, loss, optimizer, 0, 1)  # the online networks move away from the targets ...
+    assert not _changed(targets[0], loss.target_value_network_params)  # ... which are networks of their own
+    assert not _changed(targets[1], loss.target_actor_network_params)
+    assert _changed(targets[0], loss.value_network_params) and _changed(targets[1], loss.actor_network_params)
     loss.target_value_network_params["module", "net", "6", "bias"].data.fill_(target_bias)
     batch = agent.normalizer(_buffer(batch_size=64).sample())
     batch["next", "terminated"][:5] = True  # a terminated row backs up nothing
@@ -213,3 +217,20 @@ def test_an_update_steps_the_critic_alone_when_the_actor_waits():
     update(loss, optimizer, batch)  # by default an update moves the actor too ...
     assert _changed(actor, loss.actor_network_params)
     assert all(updates_actor(i) for i in range(3))  # ... and every update moves it (no policy delay)
+
+
+def test_the_losss_defaults_are_the_paper_codes_and_it_refuses_what_it_cannot_do():
+    from torchrl.objectives import ValueEstimators
+
+    from torchrl_demoaug.learner.loss import DDPGHERLoss
+    from torchrl_demoaug.learner.networks import make_actor, make_critic
+
+    loss = DDPGHERLoss(make_actor(19, 3, 4), make_critic(19, 3, 4), gamma=0.9)
+    assert (loss.clip_target, loss.bc_weight, loss.bc_q_filter, loss.action_l2) == (True, 0.0, True, 1.0)
+    assert loss._value_estimator.low == pytest.approx(-10.0) and loss._value_estimator.high == 0.0  # -1/(1-gamma)
+    loss.make_value_estimator()  # as torchrl calls it: the paper code's gamma
+    assert loss._value_estimator.low == pytest.approx(-50.0)
+    with pytest.raises(ValueError, match="^DDPGHERLoss uses a one-step \\(TD0\\) target, got "):
+        loss.make_value_estimator(ValueEstimators.GAE)
+    with pytest.raises(ValueError, match="^algo.bc_weight must be >= 0, got -1.0$"):
+        DDPGHERLoss(make_actor(19, 3, 4), make_critic(19, 3, 4), bc_weight=-1.0)
