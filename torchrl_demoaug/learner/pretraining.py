@@ -44,7 +44,7 @@ def clone_demonstrations(agent: Agent, demos: TensorDictBase, updates: int, batc
     agent.normalizer.update(rows["observation"], rows["desired_goal"])
     device = next(agent.actor.parameters()).device
     # The statistics stay fixed while the actor is fitted: every row is normalised once, and the
-    # actor's module is called on plain tensors (a TensorDict per batch cost a sixth of each step).
+    # actor's module is called on plain tensors, not a TensorDict built for every batch.
     action_key = agent.actor.out_keys[0]
     with torch.no_grad():
         rows = agent.normalizer(rows.select("observation", "desired_goal", action_key).to(device))
