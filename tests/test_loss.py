@@ -234,3 +234,27 @@ def test_the_losss_defaults_are_the_paper_codes_and_it_refuses_what_it_cannot_do
         loss.make_value_estimator(ValueEstimators.GAE)
     with pytest.raises(ValueError, match="^algo.bc_weight must be >= 0, got -1.0$"):
         DDPGHERLoss(make_actor(19, 3, 4), make_critic(19, 3, 4), bc_weight=-1.0)
+
+
+def test_an_unclipped_target_backs_up_returns_outside_the_rewards_range():
+    """algo.clip_target=false: y = r + gamma * Q'(s', pi'(s')) as it is, above 0 when the target critic says so."""
+    _, agent, loss, _ = _learner("ddpg", "algo.clip_target=false")
+    assert loss._value_estimator.low == -float("inf") and loss._value_estimator.high == float("inf")
+    loss.target_value_network_params["module", "net", "6", "bias"].data.fill_(5.0)
+    batch = agent.normalizer(_buffer(batch_size=64).sample())
+    _, metadata = loss.loss_value(batch)
+    assert (metadata["target_value"] > 0).any()  # clipped, every one of them would be <= 0
+
+
+def test_a_critic_only_update_names_its_loss_as_the_full_update_does():
+    """DDPG's critic-only terms carry the key of its full update's critic term, without the per-sample
+    TD errors; a loss with no critic-only update is refused with the way out."""
+    _, agent, loss, _ = _learner("ddpg")
+    batch = agent.normalizer(_buffer(batch_size=64).sample())
+    critic_only, full = update_losses(loss, batch, update_actor=False), update_losses(loss, batch)
+    assert set(critic_only.keys()) == set(full.keys()) - {"loss_actor", "action_l2", "td_error"}
+    assert critic_only.batch_size == torch.Size([])
+    torch.testing.assert_close(critic_only["loss_value"], full["loss_value"])
+    _, sac_agent, sac_loss, _ = _learner("sac")
+    with pytest.raises(TypeError, match="^SACLoss has no critic-only update; use algo.policy_delay=1$"):
+        update_losses(sac_loss, sac_agent.normalizer(_buffer(batch_size=64).sample()), update_actor=False)

@@ -1,3 +1,5 @@
+import json
+
 import pytest
 import torch
 from tensordict import TensorDict
@@ -235,6 +237,46 @@ def test_buffer_state_round_trip(tmp_path):
     assert len(restored) == len(rb) and restored.storage.num_demo_episodes() == 5
     a, b = rb.sample(), restored.sample()
     assert torch.equal(a["observation"], b["observation"]) and torch.equal(a["desired_goal"], b["desired_goal"])
+
+
+def test_a_saved_buffer_holds_its_filled_rows_only_and_loads_back_whole(tmp_path):
+    rb = _buffer(seed=3)
+    rb.dumps(tmp_path / "rb")
+    saved = TensorDict.load_memmap(tmp_path / "rb" / "storage" / "agent")
+    assert saved.shape[:1] == (8,)  # 8 of the 50 episode rows were written, not the capacity
+    restored = make_replay_buffer(make_task("push").compute_reward, max_agent_episodes=50, max_demo_episodes=20,
+                                  batch_size=256, demo_share=0.25, seed=99)
+    restored.loads(tmp_path / "rb")
+    assert (restored.storage.agent._storage[:8] == rb.storage.agent._storage[:8]).all()
+    assert (restored.storage.demo._storage[:5] == rb.storage.demo._storage[:5]).all()
+    # The capacity is there again: the next episodes go after the loaded ones, as they would have.
+    more = whole_episodes(_episodes(3, offset=500, seed=2))
+    rb.extend(more)
+    restored.extend(more)
+    assert len(restored) == 11 and (restored.storage.agent._storage[:11] == rb.storage.agent._storage[:11]).all()
+
+
+def test_a_buffer_larger_than_the_loading_one_is_refused(tmp_path):
+    _buffer().dumps(tmp_path / "rb")
+    small = make_replay_buffer(make_task("push").compute_reward, max_agent_episodes=4, max_demo_episodes=20,
+                               batch_size=256, demo_share=0.25)
+    with pytest.raises(ValueError, match=r"holds 8 agent episodes but this buffer keeps at most 4 \(buffer.max_agent_episodes\)"):
+        small.loads(tmp_path / "rb")
+
+
+def test_a_buffer_saved_in_torchrls_own_layout_still_loads(tmp_path):
+    # Checkpoints written before only the filled rows were saved hold each storage as torchrl dumps it.
+    rb = _buffer(seed=3)
+    where = tmp_path / "storage"
+    where.mkdir()
+    rb.storage.agent.dumps(where / "agent")
+    rb.storage.demo.dumps(where / "demo")
+    (where / "cursor.json").write_text(json.dumps({"demo_cursor": 5, "horizon": 10}))
+    restored = _buffer(seed=99)
+    restored.storage.agent._empty()
+    restored.storage.loads(where)
+    assert len(restored) == 8 and restored.storage.num_demo_episodes() == 5
+    assert (restored.storage.agent._storage[:8] == rb.storage.agent._storage[:8]).all()
 
 
 def test_loading_a_buffer_written_by_something_else_names_the_problem(tmp_path):

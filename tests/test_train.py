@@ -178,7 +178,10 @@ def test_a_bad_config_fails_the_script_before_training(tmp_path):
 
 # TD3 moves its actor every second update, so it takes one epoch more (measured: 0.0, 0.0, 0.5, 1.0).
 # Epochs with a margin: over seeds 0 and 1, TD3 (its actor updates every second step) first
-# reached 1.0 after 4 or 5 epochs, SAC 0.90-0.95 after 3 and 1.0 after 4.
+# reached 1.0 after 4 or 5 epochs, SAC 0.90-0.95 after 3 and 1.0 after 4. In the slow tier (3.5 min
+# together): the default one keeps DDPG's learning check, and the other algorithms' updates are
+# unit-tested in test_loss.py.
+@pytest.mark.slow
 @pytest.mark.parametrize("algo,epochs", [("td3", 6), ("sac", 4)])
 def test_alternative_algorithms_learn_reach_like_ddpg(tmp_path, algo, epochs):
     from torchrl_demoaug.learner.checkpoint import load_run_policy

@@ -20,7 +20,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import torch
-from tensordict import TensorDictBase
+from tensordict import TensorDict, TensorDictBase
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from torchrl.data.replay_buffers.samplers import Sampler
 from torchrl.data.replay_buffers.storages import Storage
@@ -134,12 +134,17 @@ class AgentAndDemoStorage(Storage):
         self.horizon = state_dict["horizon"]
 
     def dumps(self, path) -> None:
+        """Write the filled episode rows only: a storage allocates its full capacity at the
+        first write, and dumping all of it would cost a paper-sized buffer (1 M transitions)
+        on disk for every checkpoint of an 8,000-step run."""
         path = Path(path)
         path.mkdir(parents=True, exist_ok=True)
         for name, storage in (("agent", self.agent), ("demo", self.demo)):
             if len(storage):
-                storage.dumps(path / name)
-        (path / "cursor.json").write_text(json.dumps({"demo_cursor": self._demo_cursor, "horizon": self.horizon}))
+                storage._storage[: len(storage)].memmap(path / name, copy_existing=True)
+        meta = {"demo_cursor": self._demo_cursor, "horizon": self.horizon}
+        meta["rows"] = {"agent": len(self.agent), "demo": len(self.demo)}
+        (path / "cursor.json").write_text(json.dumps(meta))
 
     def loads(self, path) -> None:
         path = Path(path)
@@ -147,10 +152,23 @@ class AgentAndDemoStorage(Storage):
             raise FileNotFoundError(
                 f"{path} holds no cursor.json: not a buffer saved by this version of torchrl-demoaug's AgentAndDemoStorage"
             )
-        for name, storage in (("agent", self.agent), ("demo", self.demo)):
-            if (path / name).exists():
-                storage.loads(path / name)
         meta = json.loads((path / "cursor.json").read_text())
+        for name, storage in (("agent", self.agent), ("demo", self.demo)):
+            if not (path / name).exists():
+                continue
+            if "rows" not in meta:  # written before only the filled rows were: torchrl's own layout
+                storage.loads(path / name)
+                continue
+            rows = TensorDict.load_memmap(path / name)
+            if rows.shape[0] > storage.max_size:
+                raise ValueError(
+                    f"{path / name} holds {rows.shape[0]} {name} episodes but this buffer keeps at most "
+                    f"{storage.max_size} (buffer.max_{name}_episodes): load it with a buffer at least that large"
+                )
+            if not storage.initialized:
+                storage._init(rows[0])
+            storage._storage[: rows.shape[0]].copy_(rows)
+            storage._len = rows.shape[0]
         self._demo_cursor, self.horizon = meta["demo_cursor"], meta["horizon"]
 
     def _empty(self) -> None:
