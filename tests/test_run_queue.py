@@ -36,6 +36,12 @@ def test_the_shared_demo_buffer_is_made_with_the_runs_settings(tmp_path):
     # Another tracking gain is another buffer (stack_curriculum's stiffer tracking).
     buffer, command = run_queue.demo_buffer_command(run_queue.arm_config("stack_curriculum", []), tmp_path)
     assert buffer.parent.name == "stack_stack_5000_authors_g0.3_p20" and "tracking.position_gain=20.0" in command
+    assert "retries=0" in command
+    # Retried draws make another buffer, named so; a buffer made under each run's randomisation is not shared.
+    buffer, command = run_queue.demo_buffer_command(run_queue.arm_config("pick_and_place_human_paths", []), tmp_path)
+    assert buffer.parent.name.endswith("_retries2") and "retries=2" in command and "tracking.contact_radius=0.03" in command
+    randomized = run_queue.arm_config("pick_and_place_quick_retry_2k_transfer_momentum", [])
+    assert run_queue.demo_buffer_command(randomized, tmp_path) is None
 
 
 

@@ -76,7 +76,7 @@ def demo_buffer_command(cfg, root: Path) -> tuple[Path, list[str]] | None:
     arm). The scripted oracle's non-human demonstration is made by each run itself.
     """
     demo = cfg.demo
-    if demo.get("buffer"):
+    if demo.get("buffer") or demo.get("randomized", False):  # a randomised buffer is made under each run's own draws
         return None
     if demo.source == "human":
         name = str(demo.name)  # a shipped recording's name, or a demo file's path
@@ -94,6 +94,8 @@ def demo_buffer_command(cfg, root: Path) -> tuple[Path, list[str]] | None:
     default = Tracking().as_dict()
     name += "".join(f"_{key}{value:g}" if key != "position_gain" else f"_p{value:g}"
                     for key, value in tracking.as_dict().items() if value != default[key])
+    retries = int(demo.get("retries", 0))
+    name += f"_retries{retries}" if retries else ""
     clock = bool(cfg.env.get("clock", False))
     name += "_clock" if clock else ""
     out = root / "demo_buffers" / name
@@ -103,7 +105,7 @@ def demo_buffer_command(cfg, root: Path) -> tuple[Path, list[str]] | None:
         f"redraw_solved_starts={cfg.env.redraw_solved_starts}", f"clock={str(clock).lower()}", f"noise.process={noise.process}",
         f"noise.sigma=[{noise.sigma[0]},{noise.sigma[1]}]", f"noise.theta=[{noise.theta[0]},{noise.theta[1]}]",
         *(f"tracking.{key}={str(value).lower()}" for key, value in tracking.as_dict().items()),
-        "seed=0", "preview.video_episodes=0", f"out_dir={out}",
+        f"retries={retries}", "seed=0", "preview.video_episodes=0", f"out_dir={out}",
     ]
     return out / "buffer", command
 
