@@ -142,9 +142,7 @@ class AgentAndDemoStorage(Storage):
         for name, storage in (("agent", self.agent), ("demo", self.demo)):
             if len(storage):
                 storage._storage[: len(storage)].memmap(path / name, copy_existing=True)
-        meta = {"demo_cursor": self._demo_cursor, "horizon": self.horizon}
-        meta["rows"] = {"agent": len(self.agent), "demo": len(self.demo)}
-        (path / "cursor.json").write_text(json.dumps(meta))
+        (path / "cursor.json").write_text(json.dumps({"demo_cursor": self._demo_cursor, "horizon": self.horizon}))
 
     def loads(self, path) -> None:
         path = Path(path)
@@ -152,11 +150,10 @@ class AgentAndDemoStorage(Storage):
             raise FileNotFoundError(
                 f"{path} holds no cursor.json: not a buffer saved by this version of torchrl-demoaug's AgentAndDemoStorage"
             )
-        meta = json.loads((path / "cursor.json").read_text())
         for name, storage in (("agent", self.agent), ("demo", self.demo)):
             if not (path / name).exists():
                 continue
-            if "rows" not in meta:  # written before only the filled rows were: torchrl's own layout
+            if (path / name / "storage_metadata.json").is_file():  # written before only the filled rows were: torchrl's own layout
                 storage.loads(path / name)
                 continue
             rows = TensorDict.load_memmap(path / name)
@@ -169,6 +166,7 @@ class AgentAndDemoStorage(Storage):
                 storage._init(rows[0])
             storage._storage[: rows.shape[0]].copy_(rows)
             storage._len = rows.shape[0]
+        meta = json.loads((path / "cursor.json").read_text())
         self._demo_cursor, self.horizon = meta["demo_cursor"], meta["horizon"]
 
     def _empty(self) -> None:
