@@ -58,12 +58,9 @@ def test_the_page_connects_draws_the_streamed_scene_and_drives_the_recorder(live
 
         start = np.array(recorder.scene()["ee"])
         page.press("KeyC", "c")  # clutch on
-        page.key("KeyW", "w", "keyDown")  # forward: +x in the sim
-        time.sleep(0.6)
-        page.key("KeyW", "w", "keyUp")
-        page.key("KeyR", "r", "keyDown")  # up: +z
-        time.sleep(0.3)
-        page.key("KeyR", "r", "keyUp")
+        # The page's hand is the sim's, streamed back: hold each key until it has gone far enough there.
+        page.hold_until("KeyW", "w", f"teleopStatus.scene.ee[0] > {start[0] + 0.09}")  # forward: +x in the sim
+        page.hold_until("KeyR", "r", f"teleopStatus.scene.ee[2] > {start[2] + 0.04}")  # up: +z
         page.press("Space", " ")  # close the gripper
         page.wait_for("teleopStatus.scene && teleopStatus.scene.width < 0.03")
         moved = np.array(recorder.scene()["ee"]) - start
@@ -187,9 +184,8 @@ def test_record_demo_script_records_from_the_page_and_checks_the_demo(tmp_path):
         with HeadlessChromium(url) as page:
             page.wait_for("window.teleopStatus && teleopStatus.connected && teleopStatus.scenesReceived > 3")
             page.press("KeyC", "c")
-            page.key("KeyA", "a", "keyDown")  # left: +y
-            time.sleep(0.5)
-            page.key("KeyA", "a", "keyUp")
+            start_y = page.evaluate("teleopStatus.scene.ee[1]")
+            page.hold_until("KeyA", "a", f"teleopStatus.scene.ee[1] > {start_y + 0.06}")  # left: +y
             page.wait_for("teleopStatus.scene.waypoints > 10")
             page.press("Enter", "Enter")
             output = "".join(lines) + script.communicate(timeout=120)[0]

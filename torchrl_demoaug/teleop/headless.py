@@ -121,6 +121,19 @@ class HeadlessChromium:
         self.key(code, key, "keyDown")
         self.key(code, key, "keyUp")
 
+    def hold_until(self, code: str, key: str, expression: str, timeout: float = 20.0):
+        """Hold a key down until ``expression`` is truthy in the page; its value, or TimeoutError.
+
+        The page moves the hand by speed x frame time, with the frame time capped at 0.1 s, so a
+        fixed hold moves it less on a loaded machine (fewer than 10 frames a second): hold for a
+        distance, not for a time.
+        """
+        self.key(code, key, "keyDown")
+        try:
+            return self.wait_for(expression, timeout)
+        finally:
+            self.key(code, key, "keyUp")
+
     def screenshot(self) -> bytes:
         return base64.b64decode(self.call("Page.captureScreenshot", format="png")["data"])
 
