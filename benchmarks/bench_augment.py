@@ -32,6 +32,7 @@ from functools import partial
 import numpy as np
 
 from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, augmenter_for
+from torchrl_demoaug.demos.behind import pushes_from_behind
 from torchrl_demoaug.demos.failures import IN_THE_WAY, NEAR_END, top_block_places
 from torchrl_demoaug.demos.format import DemoFormatError
 from torchrl_demoaug.demos.noise import DEFAULT_OU_DT, NoiseRanges
@@ -131,7 +132,8 @@ PATH_OPTIONS = (
     ("+ contact radius 0.03", {"contact_radius": 0.03}, False),
     ("+ arrive tolerance 0.005", {"arrive_tolerance": 0.005}, False),
 )
-ALL_PATH_OPTIONS = {key: value for _, added, _ in PATH_OPTIONS for key, value in added.items()}
+# ... and the steered push, which acts on pushes from behind alone (none of the shipped demos).
+ALL_PATH_OPTIONS = {key: value for _, added, _ in PATH_OPTIONS for key, value in added.items()} | {"steer_push": True}
 
 
 def augment_at_paper_settings(demo, options: dict, attempts: int, num_worlds: int, seed: int,
@@ -199,11 +201,12 @@ def retried_draws(demos: list[str], attempts: int, num_worlds: int, seed: int, r
 
 def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int, retries: tuple[int, ...] = (0,)) -> None:
     """Any VR recordings, imported with the importer's defaults as the first task whose cut they
-    pass: the success share with the paper's path and with every path option, at the paper
-    presets' settings, for each number of ``retries`` (with retries, the share of draws kept beside
-    it); a recording no task's cut accepts is listed with the push cut's refusal."""
-    columns = [f"{path}{'' if r == 0 else f', {r} retries (draws kept)'}" for r in retries
-               for path in ("paper path", "every path option")]
+    pass: the success share with the paper's path, the paper's path with the push steered (pushes
+    from behind alone) and every path option, at the paper presets' settings, for each number of
+    ``retries`` (with retries, the share of draws kept beside it); a recording no task's cut accepts
+    is listed with the push cut's refusal."""
+    paths = {"paper path": {}, "steered push": {"steer_push": True}, "every path option": ALL_PATH_OPTIONS}
+    columns = [f"{path}{'' if r == 0 else f', {r} retries (draws kept)'}" for r in retries for path in paths]
     print(f"| recording | task (style) | {' | '.join(columns)} | failed attempts by reason (every option, last retries) |")
     print("|---|---|" + "---|" * len(columns) + "---|")
     for path in paths:
@@ -220,7 +223,10 @@ def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int, retr
             continue
         cells = []
         for r in retries:
-            for options in ({}, ALL_PATH_OPTIONS):
+            for label, options in paths.items():
+                if label == "steered push" and not pushes_from_behind(demo):
+                    cells.append("-")
+                    continue
                 augmenter = augment_at_paper_settings(demo, options, attempts, num_worlds, seed, retries=r)
                 kept = f" ({augmenter.draws_solved / augmenter.draws:.3f})" if r else ""
                 cells.append(f"{augmenter.success_share:.3f}{kept}")

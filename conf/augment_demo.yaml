@@ -37,6 +37,7 @@ tracking:                   # eq. 4: action = gain * (target - [ee, width]) + no
   contact_radius: 0.0       # > 0: near a block's start and goal the path moves with the block, not rescaled
   retarget: false           # stack: the path to the top block starts from where it lies at the turn
   arrive_tolerance: 0.0     # > 0: the path waits for the hand to arrive before the fingers close
+  steer_push: false         # a push from behind: the hand steered behind where the block is now
 out_dir: outputs/demo_buffers/${task}   # the buffer goes here; the preview beside it
 preview:
   paths: 20                 # generated paths drawn next to the recorded one (0: no plot)

@@ -23,5 +23,6 @@ tracking:                   # the follower (docs/DEMOS.md, "Path options"); thes
   contact_radius: 0.0
   retarget: false
   arrive_tolerance: 0.0
+  steer_push: false
 seed: 0
 out_dir: outputs/import_recording   # <out_dir>/<file stem>_cut.png and <file stem>.jsonl go here

@@ -25,6 +25,7 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from torchrl_demoaug.demos.auto_cut import auto_cut
+from torchrl_demoaug.demos.behind import pushes_from_behind
 from torchrl_demoaug.demos.format import DemoFormatError
 from torchrl_demoaug.demos.oculus import import_oculus
 from torchrl_demoaug.demos.recording_review import augment_attempts, plot_attempts, plot_cut
@@ -71,6 +72,9 @@ def main(argv: list[str]) -> int:
               f"{augmenter.successes} of {augmenter.attempts} attempts succeeded, share "
               f"{augmenter.success_share:.3f}, {augmenter.draws_solved} of {augmenter.draws} draws of starts and goals "
               f"({augmenter.retries} retries each); failed: {augmenter.failures.summary() or 'none'}")
+        if pushes_from_behind(demo) and not cfg.tracking.steer_push:
+            print("  a push from behind: tracking.steer_push=true steers the hand behind where the block is "
+                  "(docs/DEMOS.md, \"Path options\")")
         figure = out_dir / f"{path.stem}_attempts.png"
         for line in plot_attempts(demo, attempts, figure):
             print(f"  coverage, {line}")

@@ -629,6 +629,60 @@ def test_a_push_from_behind_augments():
     assert success.mean() >= 0.24, f"{success.sum()} of {success.size} attempts succeeded"
 
 
+def test_the_steered_push_puts_the_hand_behind_where_the_block_is_now():
+    """Five worlds pushing along +x (standoff 0.04, push height 0.015): pressed in by the block's lag
+    (at most MAX_PRESS); not pressed within STOP_RADIUS of the goal; a hand in front of the block
+    goes round over it, a little farther back; on the way to the push the hand stays over the
+    block's top until it is above its place, and is left alone once there."""
+    from torchrl_demoaug.demos import behind
+    from torchrl_demoaug.demos.behind import PushSchedule, steered
+
+    schedule = PushSchedule(approaching=np.array([True, False]), pushing=np.array([False, True]),
+                            progress=np.array([0.0, 1.0]), standoff=np.array([0.04, 0.04]), height=0.015)
+    step = np.array([1, 1, 1, 0, 0])
+    block = np.array([[0.0, 0.0], [0.195, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+    hand = np.array([[-0.04, 0.0, 0.015], [0.155, 0.0, 0.015], [0.05, 0.0, 0.015],
+                     [0.3, 0.2, 0.2], [-0.045, 0.001, 0.1]])
+    starts, goals = np.zeros((5, 2)), np.tile([0.2, 0.0], (5, 1))
+    targets = np.tile([-0.05, 0.0, 0.015, 0.0], (5, 1))
+    out = steered(targets, step, hand, block, starts, goals, schedule)
+    np.testing.assert_allclose(out[0], [behind.MAX_PRESS - 0.04, 0.0, 0.015, 0.0])  # 0.2 behind plan: pressed
+    np.testing.assert_allclose(out[1], [0.155, 0.0, 0.015, 0.0])  # 5 mm from the goal: waits behind it
+    np.testing.assert_allclose(out[2], [-0.04 - behind.CLEARANCE, 0.0, behind.OVER_BLOCK, 0.0])  # in front: round
+    np.testing.assert_allclose(out[3], [-0.05, 0.0, behind.OVER_BLOCK, 0.0])  # far: over the block's top
+    np.testing.assert_allclose(out[4], targets[4])  # above its place: comes down as planned
+
+
+def test_steering_a_push_from_behind_keeps_more_attempts_and_leaves_other_demos_alone():
+    """test73 at the paper presets' settings, one batch of 64 worlds each way: the steered push keeps
+    at least 0.2 more of them (0.23 -> 0.63 over 128, docs/BENCHMARKS.md). A drag (no push segments)
+    gets the same actions with the option on as off."""
+    from pathlib import Path
+
+    from torchrl_demoaug.demos.noise import AUTHORS_NOISE
+    from torchrl_demoaug.demos.oculus import import_oculus
+    from torchrl_demoaug.demos.tracking import Tracking
+
+    demo = import_oculus(Path(__file__).parent / "data" / "oculus_unseen" / "test73.txt", "push")
+    shares = []
+    for steer in (False, True):
+        sim = TaskSimulation(make_task("push", redraw_solved_starts=True), num_worlds=64, seed=0, gripper_action_scale=0.3)
+        augmenter = DemoAugmenter(sim, demo, AUTHORS_NOISE, seed=0, tracking=Tracking(steer_push=steer))
+        shares.append(augmenter.run_batch()[1].mean())
+        sim.close()
+    assert shares[1] >= shares[0] + 0.2, shares
+
+    drag = load_shipped("push_drag")
+    starts, goals = task_draws("push", 3)
+    observation = np.random.default_rng(0).normal(size=(3, 19))
+    actions = []
+    for steer in (False, True):
+        follower = DemoFollower(drag, 3, 50, NoiseRanges((0.0, 0.0)), np.random.default_rng(0), Tracking(steer_push=steer))
+        follower.reset(None, starts, goals)
+        actions.append(follower.act(observation, np.array([5, 20, 40])))
+    np.testing.assert_array_equal(actions[0], actions[1])
+
+
 def test_generate_returns_exactly_the_successes_asked_for_seeded_and_with_its_noise():
     demo = load_shipped("push_pickup")
 

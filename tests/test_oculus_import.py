@@ -272,6 +272,15 @@ def test_import_recording_says_why_attempts_fail_and_what_they_cover(tmp_path):
         hit, reached = (int(n) for n in re.search(r"in (\d+) of the (\d+)", line).groups())
         assert 0 < hit < reached <= 128
     assert (tmp_path / "test55_attempts.png").stat().st_size > 0 and (tmp_path / "test55_cut.png").stat().st_size > 0
+    assert "a push from behind" not in out  # a drag: no word of the steered push
+
+
+def test_import_recording_points_a_push_from_behind_to_the_steered_push(tmp_path):
+    script = Path(__file__).resolve().parents[1] / "scripts" / "import_recording.py"
+    done = subprocess.run([sys.executable, str(script), str(UNSEEN_DIR / "test77.txt"), "task=push", "attempts=64",
+                           f"out_dir={tmp_path}"], check=False, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "style behind" in done.stdout and "a push from behind: tracking.steer_push=true" in done.stdout
 
 
 def test_import_recording_help_prints_its_usage():

@@ -13,6 +13,7 @@ tracking:  # of the follower that drives the pre-played steps: as the demo buffe
   contact_radius: 0.0
   retarget: false
   arrive_tolerance: 0.0
+  steer_push: false
 # Reverse curriculum (not the paper's; learner/preplay.py ReverseCurriculum): null keeps
 # n ~ U{0..T-1} throughout; otherwise {start, step, success}: the first floor of n and its
 # step back (shares of the episode), and the policy's success from the floor that moves it;

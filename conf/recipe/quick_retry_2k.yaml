@@ -19,6 +19,7 @@ demo:
     retarget: true
     contact_radius: 0.03
     arrive_tolerance: 0.005
+    steer_push: true       # acts on pushes from behind alone
 buffer:
   max_demo_episodes: 2000
 stop:

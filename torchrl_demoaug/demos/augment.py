@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from tensordict import TensorDict
 
-from torchrl_demoaug.demos.behind import pushed_offsets, pushes_from_behind, turned
+from torchrl_demoaug.demos.behind import push_schedule, pushed_offsets, pushes_from_behind, steered, turned
 from torchrl_demoaug.demos.buffer import load_demo_buffer, save_demo_buffer
 from torchrl_demoaug.demos.convert import episode_to_demonstration
 from torchrl_demoaug.demos.failures import FailureReport, failure_reasons
@@ -242,6 +242,9 @@ class DemoFollower:
     the path is rescaled from where that block lies then, not where it started: it drops 4 cm as
     the episode starts and may land beside where it was drawn, and the bottom block's carry may
     nudge it (docs/DEMOS.md, "Tracking").
+
+    ``steer_push``: a push from behind is closed on where the hand and the block are at each step
+    (``behind.steered``), not only on the hand.
     """
 
     def __init__(
@@ -266,6 +269,8 @@ class DemoFollower:
         # (step, block) pairs at which the path turns to a block that was not served from the start
         turns = first_step_of_each_block(demo, n_steps)
         self._turns = [(int(step), k) for k, step in enumerate(turns) if step > 0]
+        steer = tracking.steer_push and pushes_from_behind(demo)
+        self._push = push_schedule(demo, _frames_for_steps(demo.n_frames, n_steps)) if steer else None
 
     def reset(self, mask: np.ndarray | None, object_starts: np.ndarray, goals: np.ndarray) -> None:
         """New episodes in the worlds of ``mask`` (all if None); ``object_starts``, ``goals`` ``[N, n_obj, 3]`` of ALL worlds."""
@@ -299,6 +304,10 @@ class DemoFollower:
         if self.tracking.retarget:
             self._retarget(observation, step)
         targets = self.targets[np.arange(len(step)), step]
+        if self._push is not None:
+            block = observation[:, block_position(0)][:, :2]
+            targets = steered(targets, step, ee_position(observation), block, self.object_starts[:, 0, :2],
+                              self.goals[:, 0, :2], self._push)
         return track(targets, observation, self.noise.sample(), self.gains)
 
     def _wait_for_arrival(self, observation: np.ndarray, step: np.ndarray) -> np.ndarray:

@@ -10,15 +10,40 @@ is then where the hand is plus an offset, the block's recorded start minus the h
 blended by the frame between the two. The augmentation rescales that pushed point (eq. 1-3) and
 puts the hand behind it again, with the offset turned as the new push is turned from the
 recorded one (``augment.rescale``).
+
+That path is open loop: a block pushed by the fingers turns and slides along them, and the hand
+goes on along the planned line without it; coming down on the way, the hand can land on the
+block. ``steered`` closes the loop (the tracking option ``steer_push``): the hand comes down only
+once it is behind the block, and from the push's start on it is put behind where the block is
+now, on the line from the block to its goal, pressed in by as far as the block lags its planned
+progress.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
 from torchrl_demoaug.demos.format import Demonstration
 
 PUSH_SEGMENTS = ("push_start", "push_end")
+# The most the steered hand is pressed into the block (m): at position gain 10, half the action's
+# range. 0.03 and 0.08 kept fewer attempts of the authors' pushes from behind (docs/BENCHMARKS.md).
+MAX_PRESS = 0.05
+# Within this of its goal (m) the block is no longer pressed: the hand waits behind it.
+STOP_RADIUS = 0.01
+# The hand is behind the block when the block is within this angle (rad) of the hand's push line.
+MISALIGNED = np.pi / 6
+# The hand comes down to push once within this (m, in x, y) of its place behind the block ...
+ARRIVED = 0.015
+# ... and until then is held this high (m): a block's top (0.04) and a finger's clearance.
+OVER_BLOCK = 0.065
+# The hand presses only once it is down (within this of the push's height, m); coming down or
+# going round, it keeps this much farther (m) from the block than it pushes from, so as not to
+# land on its edge.
+DOWN = 0.01
+CLEARANCE = 0.01
 
 
 def pushes_from_behind(demo: Demonstration) -> bool:
@@ -42,3 +67,63 @@ def turned(offsets: np.ndarray, recorded_span: np.ndarray, new_spans: np.ndarray
     cos, sin = np.cos(angle)[:, None], np.sin(angle)[:, None]
     x, y = offsets[None, :, 0], offsets[None, :, 1]
     return np.stack([cos * x - sin * y, sin * x + cos * y], axis=-1)
+
+
+@dataclass(frozen=True)
+class PushSchedule:
+    """Per episode step: ``approaching`` (before ``push_start``), ``pushing`` (from ``push_start``
+    to the episode's end: a block that is late or off its line is pushed on until it arrives), the
+    share of the push the block had made by then as recorded (``progress``) and how far behind it
+    the hand was (``standoff``, m in x, y); and the hand's median height while it pushed (m)."""
+
+    approaching: np.ndarray
+    pushing: np.ndarray
+    progress: np.ndarray
+    standoff: np.ndarray
+    height: float
+
+
+def push_schedule(demo: Demonstration, frames: np.ndarray) -> PushSchedule:
+    """The schedule of a push from behind over the episode steps that use ``frames`` of it."""
+    start, end = (demo.segments[name] for name in PUSH_SEGMENTS)
+    offsets = pushed_offsets(demo)[frames]
+    span = demo.goals[0, :2] - demo.object_starts[0, :2]
+    pushed = demo.waypoints[frames, :2] + offsets
+    progress = np.clip((pushed - demo.object_starts[0, :2]) @ span / max(span @ span, 1e-12), 0.0, 1.0)
+    height = float(np.median(demo.waypoints[start:end + 1, 2]))
+    return PushSchedule(frames < start, frames >= start, progress, np.linalg.norm(offsets, axis=-1), height)
+
+
+def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.ndarray, starts: np.ndarray,
+            goals: np.ndarray, schedule: PushSchedule) -> np.ndarray:
+    """``targets [N, 4]`` of the worlds at ``step [N]``, closed on ``hand [N, 3]`` and ``block [N, 2]``
+    (where they are now), the block pushed from ``starts [N, 2]`` to ``goals [N, 2]``:
+
+    - on the way to the push and whenever the hand is not behind the block (more than
+      ``MISALIGNED`` off the block's line to its goal), the hand goes to its place behind the block
+      over the block's top, and comes down only once it is there: coming down on the way, it
+      lands on the block or knocks it the wrong way;
+    - pushing, the hand is put behind the block on its line to the goal at the push's height,
+      pressed in by as far as the block lags its planned place on the line (at most ``MAX_PRESS``;
+      not within ``STOP_RADIUS`` of the goal, where it waits).
+    """
+    out = targets.copy()
+    to_goal = goals - block
+    remaining = np.linalg.norm(to_goal, axis=-1)
+    direction = to_goal / np.maximum(remaining, 1e-9)[:, None]
+    to_block = block - hand[:, :2]
+    aligned = (to_block * direction).sum(-1) > np.cos(MISALIGNED) * np.linalg.norm(to_block, axis=-1)
+    pushing = schedule.pushing[step]
+    planned_remaining = (1.0 - schedule.progress[step]) * np.linalg.norm(goals - starts, axis=-1)
+    lag = np.clip(remaining - planned_remaining, 0.0, MAX_PRESS)
+    down = hand[:, 2] < schedule.height + DOWN
+    # Pressed once down behind the block; kept a little farther back while coming down or going round.
+    press = np.where(aligned & down, np.where(remaining > STOP_RADIUS, lag, 0.0), -CLEARANCE)
+    behind = block + direction * (press - schedule.standoff[step])[:, None]
+    out[pushing, :2] = behind[pushing]
+    out[pushing, 2] = schedule.height
+    placing = schedule.approaching[step] | (pushing & ~aligned)
+    away = np.linalg.norm(out[:, :2] - hand[:, :2], axis=-1) > ARRIVED
+    lift = placing & away
+    out[lift, 2] = np.maximum(out[lift, 2], OVER_BLOCK)
+    return out

@@ -44,7 +44,9 @@ class Tracking:
       block lies when the path turns to it, not where it was drawn;
     - ``arrive_tolerance`` (m): the path waits (at most ``augment.MAX_WAIT`` steps an episode)
       while the fingers would close with the hand farther than this from where they close
-      (0: never waits).
+      (0: never waits);
+    - ``steer_push``: a push from behind (demos/behind.py) puts the hand behind where the block is
+      now, on its line to the goal, instead of along the planned line (``behind.steered``).
     """
 
     position_gain: float = 10.0
@@ -54,6 +56,7 @@ class Tracking:
     contact_radius: float = 0.0
     retarget: bool = False
     arrive_tolerance: float = 0.0
+    steer_push: bool = False
 
     def __post_init__(self):
         for f in fields(self):
