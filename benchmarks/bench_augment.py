@@ -205,8 +205,8 @@ def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int, retr
     from behind alone) and every path option, at the paper presets' settings, for each number of
     ``retries`` (with retries, the share of draws kept beside it); a recording no task's cut accepts
     is listed with the push cut's refusal."""
-    paths = {"paper path": {}, "steered push": {"steer_push": True}, "every path option": ALL_PATH_OPTIONS}
-    columns = [f"{path}{'' if r == 0 else f', {r} retries (draws kept)'}" for r in retries for path in paths]
+    followers = {"paper path": {}, "steered push": {"steer_push": True}, "every path option": ALL_PATH_OPTIONS}
+    columns = [f"{label}{'' if r == 0 else f', {r} retries (draws kept)'}" for r in retries for label in followers]
     print(f"| recording | task (style) | {' | '.join(columns)} | failed attempts by reason (every option, last retries) |")
     print("|---|---|" + "---|" * len(columns) + "---|")
     for path in paths:
@@ -223,7 +223,7 @@ def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int, retr
             continue
         cells = []
         for r in retries:
-            for label, options in paths.items():
+            for label, options in followers.items():
                 if label == "steered push" and not pushes_from_behind(demo):
                     cells.append("-")
                     continue
