@@ -651,6 +651,8 @@ def test_the_steered_push_puts_the_hand_behind_where_the_block_is_now():
     np.testing.assert_allclose(out[2], [-0.04 - behind.CLEARANCE, 0.0, behind.OVER_BLOCK, 0.0])  # in front: round
     np.testing.assert_allclose(out[3], [-0.05, 0.0, behind.OVER_BLOCK, 0.0])  # far: over the block's top
     np.testing.assert_allclose(out[4], targets[4])  # above its place: comes down as planned
+    stiffer = steered(targets, step, hand, block, starts, goals, schedule, position_gain=20.0)
+    np.testing.assert_allclose(stiffer[0, 0], behind.MAX_PRESS / 2 - 0.04)  # the same action at twice the gain
 
 
 def test_steering_a_push_from_behind_keeps_more_attempts_and_leaves_other_demos_alone():

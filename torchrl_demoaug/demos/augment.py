@@ -307,7 +307,7 @@ class DemoFollower:
         if self._push is not None:
             block = observation[:, block_position(0)][:, :2]
             targets = steered(targets, step, ee_position(observation), block, self.object_starts[:, 0, :2],
-                              self.goals[:, 0, :2], self._push)
+                              self.goals[:, 0, :2], self._push, self.tracking.position_gain)
         return track(targets, observation, self.noise.sample(), self.gains)
 
     def _wait_for_arrival(self, observation: np.ndarray, step: np.ndarray) -> np.ndarray:

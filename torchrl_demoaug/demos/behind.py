@@ -28,9 +28,12 @@ import numpy as np
 from torchrl_demoaug.demos.format import Demonstration
 
 PUSH_SEGMENTS = ("push_start", "push_end")
-# The most the steered hand is pressed into the block (m): at position gain 10, half the action's
-# range. 0.03 and 0.08 kept fewer attempts of the authors' pushes from behind (docs/BENCHMARKS.md).
+# The most the steered hand is pressed into the block (m) at the paper's position gain of 10: half
+# the action's range. 0.03 and 0.08 kept fewer attempts of the authors' pushes from behind. At
+# another gain the press is scaled to ask for the same action (at 20 the unscaled press tipped
+# the block over in 90 to 150 of 512 attempts).
 MAX_PRESS = 0.05
+PRESS_GAIN = 10.0
 # Within this of its goal (m) the block is no longer pressed: the hand waits behind it.
 STOP_RADIUS = 0.01
 # The hand is behind the block when the block is within this angle (rad) of the hand's push line.
@@ -95,7 +98,7 @@ def push_schedule(demo: Demonstration, frames: np.ndarray) -> PushSchedule:
 
 
 def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.ndarray, starts: np.ndarray,
-            goals: np.ndarray, schedule: PushSchedule) -> np.ndarray:
+            goals: np.ndarray, schedule: PushSchedule, position_gain: float = PRESS_GAIN) -> np.ndarray:
     """``targets [N, 4]`` of the worlds at ``step [N]``, closed on ``hand [N, 3]`` and ``block [N, 2]``
     (where they are now), the block pushed from ``starts [N, 2]`` to ``goals [N, 2]``:
 
@@ -105,7 +108,7 @@ def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.n
       lands on the block or knocks it the wrong way;
     - pushing, the hand is put behind the block on its line to the goal at the push's height,
       pressed in by as far as the block lags its planned place on the line (at most ``MAX_PRESS``;
-      not within ``STOP_RADIUS`` of the goal, where it waits).
+      not within ``STOP_RADIUS`` of the goal, where it waits), times ``PRESS_GAIN / position_gain``.
     """
     out = targets.copy()
     to_goal = goals - block
@@ -115,7 +118,7 @@ def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.n
     aligned = (to_block * direction).sum(-1) > np.cos(MISALIGNED) * np.linalg.norm(to_block, axis=-1)
     pushing = schedule.pushing[step]
     planned_remaining = (1.0 - schedule.progress[step]) * np.linalg.norm(goals - starts, axis=-1)
-    lag = np.clip(remaining - planned_remaining, 0.0, MAX_PRESS)
+    lag = np.clip(remaining - planned_remaining, 0.0, MAX_PRESS) * (PRESS_GAIN / position_gain)
     down = hand[:, 2] < schedule.height + DOWN
     # Pressed once down behind the block; kept a little farther back while coming down or going round.
     press = np.where(aligned & down, np.where(remaining > STOP_RADIUS, lag, 0.0), -CLEARANCE)
