@@ -631,9 +631,10 @@ def test_a_push_from_behind_augments():
 
 def test_the_steered_push_puts_the_hand_behind_where_the_block_is_now():
     """Five worlds pushing along +x (standoff 0.04, push height 0.015): pressed in by the block's lag
-    (at most MAX_PRESS); not pressed within STOP_RADIUS of the goal; a hand in front of the block
-    goes round over it, a little farther back; on the way to the push the hand stays over the
-    block's top until it is above its place, and is left alone once there."""
+    (at most MAX_PRESS, halved at twice the gain); not pressed within STOP_RADIUS of the goal; a hand
+    in front of the block goes round over it, a little farther back, rising first where it is low;
+    on the way to the push the hand stays over the block's top until it is above its place, and is
+    left alone once there."""
     from torchrl_demoaug.demos import behind
     from torchrl_demoaug.demos.behind import PushSchedule, steered
 
@@ -641,7 +642,7 @@ def test_the_steered_push_puts_the_hand_behind_where_the_block_is_now():
                             progress=np.array([0.0, 1.0]), standoff=np.array([0.04, 0.04]), height=0.015)
     step = np.array([1, 1, 1, 0, 0])
     block = np.array([[0.0, 0.0], [0.195, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
-    hand = np.array([[-0.04, 0.0, 0.015], [0.155, 0.0, 0.015], [0.05, 0.0, 0.015],
+    hand = np.array([[-0.04, 0.0, 0.015], [0.155, 0.0, 0.015], [0.05, 0.0, 0.1],
                      [0.3, 0.2, 0.2], [-0.045, 0.001, 0.1]])
     starts, goals = np.zeros((5, 2)), np.tile([0.2, 0.0], (5, 1))
     targets = np.tile([-0.05, 0.0, 0.015, 0.0], (5, 1))
@@ -651,6 +652,10 @@ def test_the_steered_push_puts_the_hand_behind_where_the_block_is_now():
     np.testing.assert_allclose(out[2], [-0.04 - behind.CLEARANCE, 0.0, behind.OVER_BLOCK, 0.0])  # in front: round
     np.testing.assert_allclose(out[3], [-0.05, 0.0, behind.OVER_BLOCK, 0.0])  # far: over the block's top
     np.testing.assert_allclose(out[4], targets[4])  # above its place: comes down as planned
+    low = hand.copy()
+    low[2] = [0.05, 0.0, 0.02]  # in front of the block and low: rises where it is before it goes round
+    np.testing.assert_allclose(steered(targets, step, low, block, starts, goals, schedule)[2],
+                               [0.05, 0.0, behind.OVER_BLOCK, 0.0])
     stiffer = steered(targets, step, hand, block, starts, goals, schedule, position_gain=20.0)
     np.testing.assert_allclose(stiffer[0, 0], behind.MAX_PRESS / 2 - 0.04)  # the same action at twice the gain
 

@@ -104,8 +104,8 @@ def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.n
 
     - on the way to the push and whenever the hand is not behind the block (more than
       ``MISALIGNED`` off the block's line to its goal), the hand goes to its place behind the block
-      over the block's top, and comes down only once it is there: coming down on the way, it
-      lands on the block or knocks it the wrong way;
+      over the block's top (rising first where it is low beside it), and comes down only once it
+      is there: coming down on the way, it lands on the block or knocks it the wrong way;
     - pushing, the hand is put behind the block on its line to the goal at the push's height,
       pressed in by as far as the block lags its planned place on the line (at most ``MAX_PRESS``;
       not within ``STOP_RADIUS`` of the goal, where it waits), times ``PRESS_GAIN / position_gain``.
@@ -129,4 +129,6 @@ def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.n
     away = np.linalg.norm(out[:, :2] - hand[:, :2], axis=-1) > ARRIVED
     lift = placing & away
     out[lift, 2] = np.maximum(out[lift, 2], OVER_BLOCK)
+    rising = lift & (hand[:, 2] < OVER_BLOCK - DOWN)  # low beside the block: up first, then across
+    out[rising, :2] = hand[rising, :2]
     return out
