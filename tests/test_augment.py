@@ -662,7 +662,7 @@ def test_the_steered_push_puts_the_hand_behind_where_the_block_is_now():
 
 def test_steering_a_push_from_behind_keeps_more_attempts_and_leaves_other_demos_alone():
     """test73 at the paper presets' settings, one batch of 64 worlds each way: the steered push keeps
-    at least 0.2 more of them (0.23 -> 0.63 over 128, docs/BENCHMARKS.md). A drag (no push segments)
+    at least 0.2 more of them (0.19 -> 0.72 over 512, docs/BENCHMARKS.md). A drag (no push segments)
     gets the same actions with the option on as off."""
     from pathlib import Path
 

@@ -29,9 +29,8 @@ from torchrl_demoaug.demos.format import Demonstration
 
 PUSH_SEGMENTS = ("push_start", "push_end")
 # The most the steered hand is pressed into the block (m) at the paper's position gain of 10: half
-# the action's range. 0.03 and 0.08 kept fewer attempts of the authors' pushes from behind. At
-# another gain the press is scaled to ask for the same action (at 20 the unscaled press tipped
-# the block over in 90 to 150 of 512 attempts).
+# the action's range. At another gain the press is scaled to ask for the same action (at 20 the
+# unscaled press tipped the block over in 90 to 150 of 512 attempts, docs/BENCHMARKS.md).
 MAX_PRESS = 0.05
 PRESS_GAIN = 10.0
 # Within this of its goal (m) the block is no longer pressed: the hand waits behind it.
