@@ -66,15 +66,15 @@ def main(argv: list[str]) -> int:
     plot_cut(path, demo, figure)
     saved = demo.save(out_dir / f"{path.stem}.jsonl")
     print(f"figure: {figure}\ndemonstration: {saved}")
+    if pushes_from_behind(demo) and not cfg.tracking.steer_push:
+        print("a push from behind: tracking.steer_push=true steers the hand behind where the block is "
+              "(docs/DEMOS.md, \"Path options\")")
     if cfg.attempts > 0:
         augmenter, attempts = augment_attempts(demo, cfg)
         print(f"augmentation (gripper scale {cfg.gripper_action_scale}, {cfg.noise_process} noise): "
               f"{augmenter.successes} of {augmenter.attempts} attempts succeeded, share "
               f"{augmenter.success_share:.3f}, {augmenter.draws_solved} of {augmenter.draws} draws of starts and goals "
               f"({augmenter.retries} retries each); failed: {augmenter.failures.summary() or 'none'}")
-        if pushes_from_behind(demo) and not cfg.tracking.steer_push:
-            print("  a push from behind: tracking.steer_push=true steers the hand behind where the block is "
-                  "(docs/DEMOS.md, \"Path options\")")
         figure = out_dir / f"{path.stem}_attempts.png"
         for line in plot_attempts(demo, attempts, figure):
             print(f"  coverage, {line}")

@@ -277,7 +277,7 @@ def test_import_recording_says_why_attempts_fail_and_what_they_cover(tmp_path):
 
 def test_import_recording_points_a_push_from_behind_to_the_steered_push(tmp_path):
     script = Path(__file__).resolve().parents[1] / "scripts" / "import_recording.py"
-    done = subprocess.run([sys.executable, str(script), str(UNSEEN_DIR / "test77.txt"), "task=push", "attempts=64",
+    done = subprocess.run([sys.executable, str(script), str(UNSEEN_DIR / "test77.txt"), "task=push", "attempts=0",
                            f"out_dir={tmp_path}"], check=False, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     assert "style behind" in done.stdout and "a push from behind: tracking.steer_push=true" in done.stdout
