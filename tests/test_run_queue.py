@@ -82,6 +82,7 @@ def queue(tmp_path: Path, *args: str) -> str:
     return result.stdout
 
 
+@pytest.mark.slow  # two training runs and a shared buffer: 90-100 s
 def test_a_demo_arm_runs_reads_its_shared_buffer_is_filed_and_is_skipped_next_time(tmp_path):
     out = queue(tmp_path, "push_drag:0")
     assert "making the demo buffer" in out and "done push_drag seed 0" in out

@@ -43,7 +43,7 @@ def test_ddpg_her_learns_reach(tmp_path):
     assert evaluate(PandaEnv("reach", num_worlds=20, seed=5), load_policy(run)) >= 0.9
 
 
-@pytest.mark.parametrize("backend", ["process", "ray"])
+@pytest.mark.parametrize("backend", ["process", pytest.param("ray", marks=pytest.mark.slow)])  # ray: 40 s to start
 def test_multi_worker_collection_backends(tmp_path, backend):
     if backend == "ray":
         pytest.importorskip("ray")
