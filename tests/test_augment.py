@@ -638,7 +638,7 @@ def test_the_steered_push_puts_the_hand_behind_where_the_block_is_now():
     from torchrl_demoaug.demos import behind
     from torchrl_demoaug.demos.behind import PushSchedule, steered
 
-    schedule = PushSchedule(approaching=np.array([True, False]), pushing=np.array([False, True]),
+    schedule = PushSchedule(approaching=np.array([True, False]),
                             progress=np.array([0.0, 1.0]), standoff=np.array([0.04, 0.04]), height=0.015)
     step = np.array([1, 1, 1, 0, 0])
     block = np.array([[0.0, 0.0], [0.195, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]])

@@ -73,13 +73,12 @@ def turned(offsets: np.ndarray, recorded_span: np.ndarray, new_spans: np.ndarray
 
 @dataclass(frozen=True)
 class PushSchedule:
-    """Per episode step: ``approaching`` (before ``push_start``), ``pushing`` (from ``push_start``
-    to the episode's end: a block that is late or off its line is pushed on until it arrives), the
-    share of the push the block had made by then as recorded (``progress``) and how far behind it
-    the hand was (``standoff``, m in x, y); and the hand's median height while it pushed (m)."""
+    """Per episode step: ``approaching`` (before ``push_start``; every later step pushes, to the
+    episode's end: a block that is late or off its line is pushed on until it arrives), the share
+    of the push the block had made by then as recorded (``progress``) and how far behind it the hand
+    was (``standoff``, m in x, y); and the hand's median height while it pushed (m)."""
 
     approaching: np.ndarray
-    pushing: np.ndarray
     progress: np.ndarray
     standoff: np.ndarray
     height: float
@@ -93,7 +92,7 @@ def push_schedule(demo: Demonstration, frames: np.ndarray) -> PushSchedule:
     pushed = demo.waypoints[frames, :2] + offsets
     progress = np.clip((pushed - demo.object_starts[0, :2]) @ span / max(span @ span, 1e-12), 0.0, 1.0)
     height = float(np.median(demo.waypoints[start:end + 1, 2]))
-    return PushSchedule(frames < start, frames >= start, progress, np.linalg.norm(offsets, axis=-1), height)
+    return PushSchedule(frames < start, progress, np.linalg.norm(offsets, axis=-1), height)
 
 
 def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.ndarray, starts: np.ndarray,
@@ -115,7 +114,7 @@ def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.n
     direction = to_goal / np.maximum(remaining, 1e-9)[:, None]
     to_block = block - hand[:, :2]
     aligned = (to_block * direction).sum(-1) > np.cos(MISALIGNED) * np.linalg.norm(to_block, axis=-1)
-    pushing = schedule.pushing[step]
+    pushing = ~schedule.approaching[step]
     planned_remaining = (1.0 - schedule.progress[step]) * np.linalg.norm(goals - starts, axis=-1)
     lag = np.clip(remaining - planned_remaining, 0.0, MAX_PRESS) * (PRESS_GAIN / position_gain)
     down = hand[:, 2] < schedule.height + DOWN
@@ -124,7 +123,7 @@ def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.n
     behind = block + direction * (press - schedule.standoff[step])[:, None]
     out[pushing, :2] = behind[pushing]
     out[pushing, 2] = schedule.height
-    placing = schedule.approaching[step] | (pushing & ~aligned)
+    placing = ~pushing | ~aligned
     away = np.linalg.norm(out[:, :2] - hand[:, :2], axis=-1) > ARRIVED
     lift = placing & away
     out[lift, 2] = np.maximum(out[lift, 2], OVER_BLOCK)
