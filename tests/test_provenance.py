@@ -13,6 +13,7 @@ def test_the_physics_and_learning_packages_are_recorded(tmp_path):
     machine = json.loads((tmp_path / FILE).read_text())["segments"][0]["machine"]
     assert machine["mujoco"] == mujoco.__version__
     assert {"torch", "torchrl", "tensordict"} <= set(machine)
+    assert machine["cpu_model"] and isinstance(machine["cpu_model"], str)
 
 
 def test_a_resume_under_another_mujoco_is_refused_and_leaves_the_record_as_it_was(tmp_path):

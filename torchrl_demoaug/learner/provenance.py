@@ -41,6 +41,18 @@ def _git(*args: str) -> str | None:
     return out.stdout.strip() if out.returncode == 0 else None
 
 
+def cpu_model() -> str | None:
+    """The processor's name (Linux's /proc/cpuinfo, else what Python reports): wall-clock times of
+    two records compare only on the same processor, and machines of one kind differ."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or None
+
+
 def code_version() -> dict:
     """The commit of the code that runs, and whether its tree differs from it (None outside a git checkout)."""
     commit = _git("rev-parse", "HEAD")
@@ -87,6 +99,7 @@ class RunProvenance:
                 "command": " ".join(["python", *sys.argv]),
                 "machine": {
                     "hostname": platform.node(),
+                    "cpu_model": cpu_model(),
                     "cpu_cores": os.cpu_count(),
                     "torch_threads": torch_threads,
                     "device": device,
