@@ -57,6 +57,7 @@ demo:
     contact_radius: 0.03
     retarget: true
     arrive_tolerance: 0.005
+    steer_push: true
 preplay:
   enabled: false
 logger:
