@@ -28,8 +28,10 @@ import platform
 import statistics
 import time
 from functools import partial
+from pathlib import Path
 
 import numpy as np
+from omegaconf import OmegaConf
 
 from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, augmenter_for
 from torchrl_demoaug.demos.behind import pushes_from_behind
@@ -41,6 +43,8 @@ from torchrl_demoaug.demos.recordings import SHIPPED_DEMOS
 from torchrl_demoaug.demos.tracking import AUTHORS_GRIPPER_GAIN, Tracking
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.tasks import make_task
+
+ROOT = Path(__file__).resolve().parents[1]
 
 AUTHORS_SIGMA, AUTHORS_THETA = (0.0, 0.3), (0.1, 0.5)
 NOISE_LEVELS = {
@@ -132,8 +136,9 @@ PATH_OPTIONS = (
     ("+ contact radius 0.03", {"contact_radius": 0.03}, False),
     ("+ arrive tolerance 0.005", {"arrive_tolerance": 0.005}, False),
 )
-# ... and the steered push, which acts on pushes from behind alone (none of the shipped demos).
-ALL_PATH_OPTIONS = {key: value for _, added, _ in PATH_OPTIONS for key, value in added.items()} | {"steer_push": True}
+# Every path option: the default follower (conf/tracking/every_option.yaml), the rows above and the
+# steered push, which acts on pushes from behind alone (none of the shipped demos).
+ALL_PATH_OPTIONS = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "tracking" / "every_option.yaml"))
 
 
 def augment_at_paper_settings(demo, options: dict, attempts: int, num_worlds: int, seed: int,

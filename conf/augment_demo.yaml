@@ -1,6 +1,10 @@
 # python scripts/augment_demo.py task=pick_and_place n_episodes=5000
 # Generates successful demo-like episodes from one demonstration (docs/DEMOS.md)
-# and writes them as a memory-mapped demo buffer plus a preview.
+# and writes them as a memory-mapped demo buffer plus a preview. The follower: every path
+# option (conf/tracking/every_option.yaml); tracking=paper follows the paper's path.
+defaults:
+  - tracking: every_option
+  - _self_
 
 task: pick_and_place
 # The training env's options (conf/env): a buffer is only valid for runs with the same gripper scale.
@@ -30,14 +34,8 @@ noise:                      # OU noise, drawn per episode (the authors' ranges)
   process: authors          # authors: the paper code's discrete process; euler: dt-stepped OU (torchrl_demoaug/demos/noise.py)
   dt: 0.01                  # euler only
 tracking:                   # eq. 4: action = gain * (target - [ee, width]) + noise (docs/DEMOS.md)
-  position_gain: 10.0       # the authors'
   gripper_gain: 10.0        # the authors' 0.7 gives no grip in our gripper
   gripper_delay: 2          # steps the width target lags the position target
-  clearance: 0.0            # stack: > 0 bends the bottom block's drag this far around the top block (0: the paper's straight drag)
-  contact_radius: 0.0       # > 0: near a block's start and goal the path moves with the block, not rescaled
-  retarget: false           # stack: the path to the top block starts from where it lies at the turn
-  arrive_tolerance: 0.0     # > 0: the path waits for the hand to arrive before the fingers close
-  steer_push: false         # a push from behind: the hand steered behind where the block is now
 out_dir: outputs/demo_buffers/${task}   # the buffer goes here; the preview beside it
 preview:
   paths: 20                 # generated paths drawn next to the recorded one (0: no plot)

@@ -1,7 +1,11 @@
 # python scripts/import_recording.py my_recording.txt task=pick_and_place [style=drag] [attempts=128]
 # Imports a VR recording with the automatic cut (docs/DEMOS.md, "The automatic cut"),
 # prints the cut and why, writes a figure of it, and runs a short augmentation (kept and
-# failed attempts drawn apart in a second figure).
+# failed attempts drawn apart in a second figure). The follower: every path option
+# (conf/tracking/every_option.yaml); tracking=paper follows the paper's path.
+defaults:
+  - tracking: every_option
+  - _self_
 
 task: pick_and_place
 style: null                 # push only: pickup, drag or behind (null: found from the recording)
@@ -17,12 +21,5 @@ retries: 0                  # a failed draw of starts and goals is tried again (
 gripper_action_scale: 0.3
 redraw_solved_starts: true
 noise_process: authors
-tracking:                   # the follower (docs/DEMOS.md, "Path options"); these are the paper's path
-  position_gain: 10.0
-  clearance: 0.0
-  contact_radius: 0.0
-  retarget: false
-  arrive_tolerance: 0.0
-  steer_push: false
 seed: 0
 out_dir: outputs/import_recording   # <out_dir>/<file stem>_cut.png and <file stem>.jsonl go here

@@ -22,7 +22,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from omegaconf import OmegaConf
+from hydra import compose, initialize_config_dir
+from hydra.errors import ConfigCompositionException
 
 from torchrl_demoaug.demos.auto_cut import auto_cut
 from torchrl_demoaug.demos.behind import pushes_from_behind
@@ -32,7 +33,7 @@ from torchrl_demoaug.demos.recording_review import augment_attempts, plot_attemp
 from torchrl_demoaug.demos.vr_reader import read_vr_frames
 from torchrl_demoaug.errors import one_line_errors
 
-CONF = Path(__file__).resolve().parents[1] / "conf" / "import_recording.yaml"
+CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 
 
 @one_line_errors
@@ -44,7 +45,15 @@ def main(argv: list[str]) -> int:
         print(__doc__)
         return 2
     path = Path(argv[0])
-    cfg = OmegaConf.merge(OmegaConf.load(CONF), OmegaConf.from_dotlist(argv[1:]))
+    # Composed as Hydra does (the tracking group: tracking=paper), so an unknown key is refused.
+    with initialize_config_dir(str(CONF_DIR), version_base="1.3"):
+        try:
+            cfg = compose("import_recording", overrides=argv[1:])
+        except ConfigCompositionException as error:
+            # Hydra's text over several lines, without its hint to append a key (a typo is not one to add).
+            said = " ".join(line.strip() for line in str(error).split("Config search path")[0].splitlines()
+                            if line.strip() and "append" not in line)
+            raise ValueError(f"{said} (the settings: conf/import_recording.yaml)") from None
     overrides = {k: cfg[k] for k in ("trim_start", "trim_end", "z_offset") if cfg[k] is not None}
     if cfg.segment_frames is not None:
         overrides["segment_frames"] = {str(k): int(v) for k, v in cfg.segment_frames.items()}
@@ -67,8 +76,8 @@ def main(argv: list[str]) -> int:
     saved = demo.save(out_dir / f"{path.stem}.jsonl")
     print(f"figure: {figure}\ndemonstration: {saved}")
     if pushes_from_behind(demo) and not cfg.tracking.steer_push:
-        print("a push from behind: tracking.steer_push=true steers the hand behind where the block is "
-              "(docs/DEMOS.md, \"Path options\")")
+        print("a push from behind: the steered push is off; tracking.steer_push=true (the default) steers the hand "
+              "behind where the block is (docs/DEMOS.md, \"Path options\")")
     if cfg.attempts > 0:
         augmenter, attempts = augment_attempts(demo, cfg)
         print(f"augmentation (gripper scale {cfg.gripper_action_scale}, {cfg.noise_process} noise): "

@@ -275,12 +275,25 @@ def test_import_recording_says_why_attempts_fail_and_what_they_cover(tmp_path):
     assert "a push from behind" not in out  # a drag: no word of the steered push
 
 
-def test_import_recording_points_a_push_from_behind_to_the_steered_push(tmp_path):
+def test_import_recording_points_a_push_from_behind_on_the_paper_path_to_the_steered_push(tmp_path):
+    """The steered push is on by default (conf/tracking/every_option.yaml); a user on the paper's path is told of it."""
     script = Path(__file__).resolve().parents[1] / "scripts" / "import_recording.py"
-    done = subprocess.run([sys.executable, str(script), str(UNSEEN_DIR / "test77.txt"), "task=push", "attempts=0",
-                           f"out_dir={tmp_path}"], check=False, capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert "style behind" in done.stdout and "a push from behind: tracking.steer_push=true" in done.stdout
+    said = {}
+    for tracking in ("every_option", "paper"):
+        done = subprocess.run([sys.executable, str(script), str(UNSEEN_DIR / "test77.txt"), "task=push", "attempts=0",
+                               f"out_dir={tmp_path}", f"tracking={tracking}"], check=False, capture_output=True, text=True,
+                              timeout=600)
+        assert done.returncode == 0, done.stderr[-2000:]
+        assert "style behind" in done.stdout
+        said[tracking] = "a push from behind: the steered push is off; tracking.steer_push=true" in done.stdout
+    assert said == {"every_option": False, "paper": True}
+
+
+def test_import_recording_refuses_an_unknown_key_in_one_line():
+    script = Path(__file__).resolve().parents[1] / "scripts" / "import_recording.py"
+    done = subprocess.run([sys.executable, str(script), str(UNSEEN_DIR / "test77.txt"), "task=push", "atempts=0"],
+                          check=False, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 2 and "atempts" in done.stderr and len(done.stderr.strip().splitlines()) == 1
 
 
 def test_import_recording_help_prints_its_usage():

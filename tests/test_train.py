@@ -169,6 +169,73 @@ def test_every_preset_composes_and_passes_validation(preset):
     assert cfg.name == preset  # plots and records are labelled by it
 
 
+# Where each path option acts (docs/DEMOS.md, "Path options"): elsewhere a record's value cannot
+# have changed its buffer, and records made before an option existed do not list it.
+OPTION_TASKS = {"clearance": {"stack"}, "retarget": {"stack"}, "steer_push": {"push"}}
+
+
+def _train_overrides(command: str) -> list[str]:
+    """A record's train.py overrides, from its provenance's space-joined command (a dict value's
+    spaces rejoined), without where it ran."""
+    import shlex
+
+    joined: list[str] = []
+    for arg in shlex.split(command)[2:]:
+        if joined and joined[-1].count("{") > joined[-1].count("}"):
+            joined[-1] += " " + arg
+        else:
+            joined.append(arg)
+    return [arg for arg in joined if not arg.startswith(("hydra.", "resume="))]
+
+
+def test_every_record_is_rebuilt_by_its_command_on_the_same_path():
+    """The default follower is every path option; the paper presets pin the paper's path, so the
+    command of every record under results/ still composes to the follower its buffer was made with."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    paper = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "tracking" / "paper.yaml"))
+    compared, differs = 0, []
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        for provenance in sorted((ROOT / "results").glob("**/provenance.json")):
+            command = json.loads(provenance.read_text())["segments"][0]["command"]
+            if not command.split()[1].endswith("scripts/train.py"):
+                continue  # a baseline of another library (bench_sb3.py)
+            cfg = compose("train", overrides=_train_overrides(command))
+            saved = OmegaConf.load(provenance.parent / "train_config.yaml")
+            for node in ("demo", "preplay"):
+                if "tracking" not in cfg[node] or node not in saved:
+                    continue
+                ran = {**paper, **OmegaConf.to_container(saved[node].get("tracking") or OmegaConf.create({}))}
+                now = OmegaConf.to_container(cfg[node].tracking)
+                compared += 1
+                differs += [(provenance.parent.relative_to(ROOT), node, key, ran[key], now[key]) for key in paper
+                            if now[key] != ran[key] and saved.env.task in OPTION_TASKS.get(key, {saved.env.task})]
+    assert compared > 100 and differs == []
+
+
+def test_the_default_follower_is_every_path_option_and_the_paper_presets_keep_the_papers():
+    from hydra import compose, initialize_config_dir
+
+    from torchrl_demoaug.demos.tracking import PAPER_TRACKING, Tracking
+    from torchrl_demoaug.learner.factories import validate
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        default = compose("train", overrides=["demo=human", "preplay=demo"])
+        papers = {preset: compose("train", overrides=[f"+exp={preset}"])
+                  for preset in ("push_pickup", "push_drag", "pick_and_place_human", "stack_human", "stack_human_preplay")}
+        chosen = compose("train", overrides=["demo=human", "tracking@demo.tracking=paper"])
+        # A preset's pinned follower still composes with its demo or pre-play turned off.
+        validate(compose("train", overrides=["+exp=stack_human_preplay", "demo=none", "preplay=none"]))
+    every = Tracking(position_gain=20.0, clearance=0.07, retarget=True, contact_radius=0.03, arrive_tolerance=0.005,
+                     steer_push=True)
+    assert Tracking.from_config(default.demo.tracking) == every == Tracking.from_config(default.preplay.tracking)
+    for cfg in papers.values():
+        assert Tracking.from_config(cfg.demo.tracking) == PAPER_TRACKING
+    assert Tracking.from_config(papers["stack_human_preplay"].preplay.tracking) == PAPER_TRACKING
+    assert Tracking.from_config(chosen.demo.tracking) == PAPER_TRACKING
+
+
 def test_a_bad_config_fails_the_script_before_training(tmp_path):
     result = train(tmp_path, "resume=/nonexistent/run", f"hydra.run.dir={tmp_path / 'run'}", check=False)
     assert result.returncode != 0

@@ -1,4 +1,8 @@
-# The paper's human buffer: a VR recording augmented into n_episodes successful episodes.
+# The human buffer: a VR recording augmented into n_episodes successful episodes, followed with
+# every path option (conf/tracking/every_option.yaml; the paper presets pin tracking/paper.yaml).
+defaults:
+  - /tracking@tracking: every_option
+  - _self_
 source: human
 name: ${env.task}      # a shipped recording (push_pickup, push_drag, pick_and_place, stack) or a demo file
 buffer: null           # or a buffer written by scripts/augment_demo.py (skips generation)
@@ -11,12 +15,3 @@ noise:                 # drawn per episode; process: authors (the paper code's) 
   sigma: [0.0, 0.3]
   theta: [0.1, 0.5]
   process: authors
-tracking:  # the follower (demos/tracking.py Tracking); these values are the paper's path
-  # eq. 4's gain on (target - ee position); 20 keeps a third more stack attempts
-  # (docs/BENCHMARKS.md, tracking choices), not the paper presets' buffers.
-  position_gain: 10.0
-  clearance: 0.0         # stack: > 0 bends the drag of the bottom block around the top one (metres)
-  contact_radius: 0.0    # > 0: near a block's start and goal the path moves with the block, not rescaled
-  retarget: false        # the path to a later block (stack's top) starts from where it lies at the turn
-  arrive_tolerance: 0.0  # > 0: the path waits (up to 5 steps) for the hand to arrive before the fingers close
-  steer_push: false      # a push from behind: the hand steered behind where the block is now (docs/DEMOS.md)

@@ -1,3 +1,8 @@
+defaults:
+  # Unused while off; there so that a preset's pinned follower still composes with demo=none, and
+  # the paper's, so that a run saved before a tracking key existed resumes with it off.
+  - /tracking@tracking: paper
+  - _self_
 # Baseline: no demonstration rows in any batch.
 source: none
 share: 0.0

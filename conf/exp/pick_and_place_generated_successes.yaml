@@ -3,4 +3,5 @@
 defaults:
   - override /env: pick_and_place
   - override /demo: generated_successes
+  - override /tracking@demo.tracking: paper  # the paper's path: its records stay reproducible
 name: pick_and_place_generated_successes

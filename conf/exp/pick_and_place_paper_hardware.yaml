@@ -5,6 +5,7 @@
 defaults:
   - override /env: pick_and_place
   - override /demo: human
+  - override /tracking@demo.tracking: paper  # the paper's path: its records stay reproducible
 env:
   randomization: paper_hardware
 name: pick_and_place_paper_hardware

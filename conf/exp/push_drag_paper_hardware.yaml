@@ -5,6 +5,7 @@
 defaults:
   - override /env: push
   - override /demo: human
+  - override /tracking@demo.tracking: paper  # the paper's path: its records stay reproducible
 demo:
   name: push_drag
 env:

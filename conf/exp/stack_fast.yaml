@@ -6,7 +6,9 @@
 defaults:
   - override /env: stack
   - override /demo: human
+  - override /tracking@demo.tracking: paper  # the paper's path: its records stay reproducible
   - override /preplay: demo
+  - override /tracking@preplay.tracking: paper  # the paper's path: its records stay reproducible
   - override /buffer: no_her
 algo:
   # Nair et al. weigh the cloning term 1000x the actor's RL term; at 1 here the filtered cloning

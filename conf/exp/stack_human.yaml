@@ -3,5 +3,6 @@
 defaults:
   - override /env: stack
   - override /demo: human
+  - override /tracking@demo.tracking: paper  # the paper's path: its records stay reproducible
 epochs: 300
 name: stack_human

@@ -3,6 +3,8 @@
 defaults:
   - override /env: stack
   - override /demo: human
+  - override /tracking@demo.tracking: paper  # the paper's path: its records stay reproducible
   - override /preplay: demo
+  - override /tracking@preplay.tracking: paper  # the paper's path: its records stay reproducible
 epochs: 300
 name: stack_human_preplay

@@ -3,7 +3,9 @@
 defaults:
   - override /env: stack
   - override /demo: human
+  - override /tracking@demo.tracking: paper  # the paper's path: its records stay reproducible
   - override /preplay: demo
+  - override /tracking@preplay.tracking: paper  # the paper's path: its records stay reproducible
   - override /buffer: no_her
 epochs: 300
 name: stack_human_preplay_no_her

@@ -3,5 +3,6 @@
 defaults:
   - override /env: stack
   - override /preplay: demo
+  - override /tracking@preplay.tracking: paper  # the paper's path: its records stay reproducible
 epochs: 300
 name: stack_preplay

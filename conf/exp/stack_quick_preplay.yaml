@@ -6,6 +6,7 @@
 defaults:
   - stack_quick
   - override /preplay: demo
+  - override /tracking@preplay.tracking: paper  # the paper's path: its records stay reproducible
   - _self_
 preplay:
   tracking:

@@ -1,0 +1,12 @@
+# Every path option of the augmentation (docs/DEMOS.md, "Path options"), the default follower of
+# a demo buffer and of pre-play: more of a recording's attempts succeed, on every shipped and
+# unseen recording (docs/BENCHMARKS.md, "every path option": these values; benchmarks/bench_augment.py
+# reads them from here). Each option acts only where its geometry arises
+# (clearance and retarget on stack, steer_push on a push from behind). Not the paper's method:
+# tracking/paper.yaml is.
+position_gain: 20.0      # eq. 4's gain on (target - ee position), twice the authors': the hand keeps up under noise
+clearance: 0.07          # stack: the bottom block's drag bent 7 cm around the top block
+contact_radius: 0.03     # within 3 cm of a block's start and goal the path moves with the block
+retarget: true           # the path to stack's top block starts from where it lies at the turn
+arrive_tolerance: 0.005  # the path waits for the hand to come within 5 mm before the fingers close
+steer_push: true         # a push from behind: the hand steered behind where the block is now

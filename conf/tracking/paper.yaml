@@ -1,0 +1,9 @@
+# The paper's path (eq. 1-4): the recording rescaled per axis and followed at the authors' gain,
+# no path option on. The paper presets pin it (`override /tracking@demo.tracking: paper`), so
+# their records stay reproducible; on the command line: tracking@demo.tracking=paper.
+position_gain: 10.0
+clearance: 0.0           # stack: > 0 bends the drag of the bottom block around the top one (metres)
+contact_radius: 0.0      # > 0: near a block's start and goal the path moves with the block, not rescaled
+retarget: false          # the path to a later block (stack's top) starts from where it lies at the turn
+arrive_tolerance: 0.0    # > 0: the path waits (up to 5 steps) for the hand to arrive before the fingers close
+steer_push: false        # a push from behind: the hand steered behind where the block is now
