@@ -8,6 +8,8 @@ defaults:
   - _self_
 demo:
   randomized: true  # the demos made under the same draws: they open closed fingers, keep up with a slow arm
+  tracking:
+    position_gain: 10.0  # the gain its record ran at (the one recipe's before it took every option's 20)
 env:
   randomization:
     preset: transfer

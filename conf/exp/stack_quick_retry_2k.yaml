@@ -6,9 +6,6 @@ defaults:
   - stack_human
   - /recipe: quick_retry_2k
   - _self_
-demo:
-  tracking:
-    position_gain: 20.0  # keeps 0.62-0.66 of the stack attempts instead of 0.50 (docs/BENCHMARKS.md)
 buffer:
   max_agent_episodes: 10000  # the budget's 10,000 episodes of 100 steps
 stop:

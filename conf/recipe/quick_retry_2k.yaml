@@ -6,6 +6,7 @@
 # paper's method; docs/RESULTS.md ("One recipe") measures it on each task.
 defaults:
   - quick
+  - override /tracking@demo.tracking: every_option  # every path option, at gain 20 (docs/DEMOS.md, "Path options")
   - _self_
 env:
   clock: true              # the demonstrations follow a time-indexed path: the policy knows where in it it is
@@ -14,12 +15,6 @@ algo:
 demo:
   n_episodes: 2000
   retries: 2               # a failed draw of starts and goals tried twice more: the hard draws reach the buffer
-  tracking:                # every path option (docs/DEMOS.md, "Path options")
-    clearance: 0.07
-    retarget: true
-    contact_radius: 0.03
-    arrive_tolerance: 0.005
-    steer_push: true       # acts on pushes from behind alone
 buffer:
   max_demo_episodes: 2000
 stop:
