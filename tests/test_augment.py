@@ -567,6 +567,10 @@ def test_the_path_waits_for_the_hand_before_the_fingers_close():
     for t in range(close, close + MAX_WAIT + 2):
         actions = follower.act(observation, np.array([t, t]))
         assert actions[0, 3] == np.clip(10 * (follower.targets[0, t, 3] - 0.0), -1, 1)  # world 0 goes on
+        # World 1 is held at the step before the fingers close, then goes on from where it was held.
+        held = close - 1 if t < close + MAX_WAIT else t - MAX_WAIT
+        expected = track(follower.targets[[1], held], observation[[1]], np.zeros((1, 4)), follower.gains)
+        np.testing.assert_array_equal(actions[[1]], expected, err_msg=f"step {t}")
     assert follower.waited.tolist() == [0, MAX_WAIT]  # world 1 waited, but never more than MAX_WAIT steps
     follower.reset(np.array([False, True]), starts, goals)
     assert follower.waited.tolist() == [0, 0]
@@ -726,3 +730,145 @@ def test_collect_gathers_its_count_over_batches_and_counts_its_own_attempts_agai
     augmenter.collect(100, max_attempts=4)  # a cap on this call's attempts, not the augmenter's
     sim.close()
     assert augmenter.attempts == before + 4
+
+
+# -- what the follower and the augmenter keep (each test below written for a surviving mutant) ---
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_the_stack_drag_bends_away_from_a_top_block_on_either_side_and_by_at_most_the_clearance(side):
+    demo = load_shipped("stack")
+    bottom, goal = np.array([0.1, -0.1]), np.array([-0.1, 0.0])
+    along = (goal - bottom) / np.linalg.norm(goal - bottom)
+    normal = np.array([-along[1], along[0]])
+    top = (bottom + goal) / 2 + side * 0.02 * normal  # 2 cm beside the bottom block's line
+    starts = np.array([[[*bottom, 0.02], [*top, 0.06]]])
+    goals = np.array([[[*goal, 0.02], [*goal, 0.06]]])
+    straight = rescale(demo, starts, goals, 100)
+    bent = rescale(demo, starts, goals, 100, clearance=0.07)
+    drag = slice(15, 35)
+    gap = lambda path: np.linalg.norm(path[0, drag, :2] - top, axis=-1).min()
+    assert gap(straight) < 0.04 and gap(bent) > 0.06  # pushed away from the block, on whichever side
+    moved = bent[0, :, :2] - straight[0, :, :2]
+    assert np.abs(moved).max() > 0.02 and np.linalg.norm(moved, axis=-1).max() <= 0.07 + 1e-9
+    assert (moved[drag] @ normal * side <= 1e-12).all()  # away from the top block's side of the line
+
+
+def test_the_top_block_is_served_from_the_first_step_whose_frame_is_at_the_switch():
+    from torchrl_demoaug.demos.augment import first_step_of_each_block
+
+    demo = load_shipped("stack")
+    frames = np.floor(np.arange(100) * (demo.n_frames - 1) / 99 + 0.5).astype(int)
+    switch = int(np.flatnonzero(frames >= demo.segments["switch"])[0])
+    assert first_step_of_each_block(demo, 100).tolist() == [0, switch]
+    assert first_step_of_each_block(load_shipped("pick_and_place"), 50).tolist() == [0]
+
+
+def test_the_width_lags_from_the_first_frame():
+    import dataclasses
+
+    demo = load_shipped("pick_and_place")
+    counted = dataclasses.replace(demo, waypoints=np.concatenate(
+        [demo.waypoints[:, :3], np.arange(demo.n_frames, dtype=float)[:, None] * 1e-4], axis=1))  # every frame's width its own
+    starts, goals = task_draws("pick_and_place", 1)
+    width = rescale(counted, starts, goals, n_steps=50, gripper_delay=2)[0, :, 3]
+    frames = np.floor(np.arange(50) * (demo.n_frames - 1) / 49 + 0.5).astype(int)
+    np.testing.assert_allclose(width[:3], 0.0)  # steps 0-2 hold frame 0's width
+    np.testing.assert_allclose(width[3:], frames[1:-2] * 1e-4)
+
+
+def test_the_follower_builds_its_path_with_every_setting_of_its_tracking():
+    from torchrl_demoaug.demos.tracking import Tracking
+
+    demo = load_shipped("pick_and_place")
+    starts, goals = task_draws("pick_and_place", 2)
+    tracking = Tracking(gripper_delay=0, contact_radius=0.03)
+    follower = DemoFollower(demo, 2, 50, NoiseRanges((0.0, 0.0)), np.random.default_rng(0), tracking)
+    follower.reset(None, starts, goals)
+    np.testing.assert_array_equal(follower.targets, rescale(demo, starts, goals, 50, gripper_delay=0, contact_radius=0.03))
+    assert not np.array_equal(follower.targets, rescale(demo, starts, goals, 50))
+
+
+def test_past_its_last_step_the_follower_holds_the_last_target():
+    demo = load_shipped("push_pickup")
+    starts, goals = task_draws("push", 1)
+    follower = DemoFollower(demo, 1, 50, NoiseRanges((0.0, 0.0)), np.random.default_rng(0))
+    follower.reset(None, starts, goals)
+    observation = np.zeros((1, 19))
+    np.testing.assert_array_equal(follower.act(observation, np.array([53])), follower.act(observation, np.array([49])))
+
+
+def test_a_partial_reset_leaves_the_other_worlds_noise_and_retargets_only_a_later_block():
+    from torchrl_demoaug.demos.tracking import Tracking
+
+    demo = load_shipped("stack")
+    starts, goals = task_draws("stack", 2)
+    follower = DemoFollower(demo, 2, 100, NoiseRanges(), np.random.default_rng(0), Tracking(retarget=True))
+    follower.reset(None, starts, goals)
+    sigma, theta = follower.noise.sigma.copy(), follower.noise.theta.copy()
+    follower.reset(np.array([True, False]), starts, goals)
+    assert follower.noise.sigma[1] == sigma[1] and follower.noise.theta[1] == theta[1]
+    assert follower.noise.sigma[0] != sigma[0]
+    # At step 0 the bottom block, served from the start, is not retargeted to where it is seen.
+    path = follower.targets.copy()
+    observation = np.zeros((2, 7 + 12 * 2))
+    observation[:, block_position(0)] = starts[:, 0] + [0.05, 0.0, 0.0]
+    observation[:, block_position(1)] = starts[:, 1]
+    follower.act(observation, np.array([0, 0]))
+    np.testing.assert_array_equal(follower.targets, path)
+
+
+def test_a_world_that_blew_up_is_a_failure_whatever_its_end(monkeypatch):
+    demo = load_shipped("pick_and_place")
+    sim = TaskSimulation(make_task("pick_and_place"), num_worlds=4, seed=3)
+    augmenter = DemoAugmenter(sim, demo, NoiseRanges((0.0, 0.0)), seed=3)
+    _, clean = augmenter.run_batch()
+    assert clean.all()  # the noiseless recording succeeds from these draws
+    step, calls = sim.step, []
+
+    def blow_up_world_0_once(action):
+        result = step(action)
+        calls.append(1)
+        if len(calls) == 3:
+            result.unstable[0] = True
+        return result
+
+    monkeypatch.setattr(sim, "step", blow_up_world_0_once)
+    _, success = augmenter.run_batch()
+    assert success.tolist() == [False, True, True, True]
+    assert augmenter.batch_reasons[0] == "physics unstable"
+    sim.close()
+
+
+def test_each_failed_world_gets_the_whole_reason_of_its_own_episode():
+    from torchrl_demoaug.demos.failures import REASONS, failure_reasons
+
+    demo = load_shipped("pick_and_place")
+    sim = TaskSimulation(make_task("pick_and_place"), num_worlds=8, seed=4)
+    augmenter = DemoAugmenter(sim, demo, NoiseRanges((0.6, 0.6)), seed=4)  # strong noise: some fail
+    episodes, success = augmenter.run_batch()
+    assert (~success).sum() >= 2
+    positions = torch.cat([episodes["achieved_goal"], episodes["next", "achieved_goal"][:, -1:]], 1).numpy()
+    tilts = np.zeros(positions.shape[:2] + (1,))
+    expected, _ = failure_reasons(positions.reshape(8, 51, -1, 3), sim.goals, success, np.zeros(8, bool),
+                                  sim.task.distance_threshold, np.array([0]), tilts)
+    assert all(reason in REASONS for reason in augmenter.batch_reasons[~success])
+    same_where_not_tilted = [r for r, e in zip(augmenter.batch_reasons[~success], expected) if r != "block tipped over"]
+    assert same_where_not_tilted == [e for r, e in zip(augmenter.batch_reasons[~success], expected) if r != "block tipped over"]
+    assert (augmenter.batch_reasons[success] == "").all()
+    sim.close()
+
+
+def test_the_metadata_counts_draws_and_failures(generated):
+    _, augmenter, _ = generated
+    meta = augmenter.metadata()
+    assert meta["draws_solved"] == augmenter.draws_solved and meta["draws"] == augmenter.draws
+    assert meta["failures"] == augmenter.failures.as_dict()
+
+
+def test_generate_draws_theta_from_its_range():
+    demo = load_shipped("push_pickup")
+    runs = []
+    for theta in ((0.05, 0.05), (0.9, 0.9)):
+        sim = TaskSimulation(make_task("push"), num_worlds=4, seed=0)
+        runs.append(generate(sim, demo, 1, sigma_range=(0.3, 0.3), theta_range=theta, seed=0)["action"])
+        sim.close()
+    assert not torch.equal(*runs)
