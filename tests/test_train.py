@@ -188,6 +188,15 @@ def _train_overrides(command: str) -> list[str]:
     return [arg for arg in joined if not arg.startswith(("hydra.", "resume="))]
 
 
+def _record_overrides(command: str, name: str) -> list[str]:
+    """What rebuilds a record: its command's overrides, on the preset named after it where one was
+    written for it later (its command then named the preset it was run from, and the overrides)."""
+    overrides = _train_overrides(command)
+    if not (ROOT / "conf" / "exp" / f"{name}.yaml").is_file():
+        return overrides
+    return [f"+exp={name}", *(arg for arg in overrides if not arg.startswith(("+exp=", "name=")))]
+
+
 def test_every_record_is_rebuilt_by_its_command_on_the_same_path():
     """The default follower is every path option; the paper presets pin the paper's path, so the
     command of every record under results/ still composes to the follower its buffer was made with."""
@@ -201,8 +210,8 @@ def test_every_record_is_rebuilt_by_its_command_on_the_same_path():
             command = json.loads(provenance.read_text())["segments"][0]["command"]
             if not command.split()[1].endswith("scripts/train.py"):
                 continue  # a baseline of another library (bench_sb3.py)
-            cfg = compose("train", overrides=_train_overrides(command))
             saved = OmegaConf.load(provenance.parent / "train_config.yaml")
+            cfg = compose("train", overrides=_record_overrides(command, saved.name))
             for node in ("demo", "preplay"):
                 if "tracking" not in cfg[node] or node not in saved:
                     continue

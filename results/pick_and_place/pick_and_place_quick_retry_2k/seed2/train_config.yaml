@@ -35,6 +35,13 @@ buffer:
   max_demo_episodes: 2000
   normalizer_goals: relabelled
 demo:
+  tracking:
+    position_gain: 20.0
+    clearance: 0.07
+    contact_radius: 0.03
+    retarget: true
+    arrive_tolerance: 0.005
+    steer_push: true
   source: human
   name: ${env.task}
   buffer: null
@@ -51,14 +58,14 @@ demo:
     - 0.1
     - 0.5
     process: authors
+preplay:
   tracking:
     position_gain: 10.0
-    clearance: 0.07
-    contact_radius: 0.03
-    retarget: true
-    arrive_tolerance: 0.005
-    steer_push: true
-preplay:
+    clearance: 0.0
+    contact_radius: 0.0
+    retarget: false
+    arrive_tolerance: 0.0
+    steer_push: false
   enabled: false
 logger:
   wandb: true
