@@ -215,6 +215,8 @@ def test_follower_uses_each_worlds_own_step():
     actions = follower.act(observation, np.array([0, 30]))
     expected = np.clip(follower.gains * (follower.targets[[0, 1], [0, 30]] - 0.0), -1, 1)
     np.testing.assert_allclose(actions, expected)
+    # Past its last step a world holds the last target.
+    np.testing.assert_array_equal(follower.act(observation, np.array([53, 0])), follower.act(observation, np.array([49, 0])))
 
 
 # -- generation -------------------------------------------------------------------------------
@@ -785,15 +787,6 @@ def test_the_follower_builds_its_path_with_every_setting_of_its_tracking():
     follower.reset(None, starts, goals)
     np.testing.assert_array_equal(follower.targets, rescale(demo, starts, goals, 50, gripper_delay=0, contact_radius=0.03))
     assert not np.array_equal(follower.targets, rescale(demo, starts, goals, 50))
-
-
-def test_past_its_last_step_the_follower_holds_the_last_target():
-    demo = load_shipped("push_pickup")
-    starts, goals = task_draws("push", 1)
-    follower = DemoFollower(demo, 1, 50, NoiseRanges((0.0, 0.0)), np.random.default_rng(0))
-    follower.reset(None, starts, goals)
-    observation = np.zeros((1, 19))
-    np.testing.assert_array_equal(follower.act(observation, np.array([53])), follower.act(observation, np.array([49])))
 
 
 def test_a_partial_reset_leaves_the_other_worlds_noise_and_retargets_only_a_later_block():
