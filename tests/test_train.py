@@ -234,6 +234,7 @@ def test_the_default_follower_is_every_path_option_and_the_paper_presets_keep_th
         papers = {preset: compose("train", overrides=[f"+exp={preset}"])
                   for preset in ("push_pickup", "push_drag", "pick_and_place_human", "stack_human", "stack_human_preplay")}
         chosen = compose("train", overrides=["demo=human", "tracking@demo.tracking=paper"])
+        unpinned = compose("train", overrides=["+exp=push_drag", "tracking@demo.tracking=every_option"])
         # A preset's pinned follower still composes with its demo or pre-play turned off.
         validate(compose("train", overrides=["+exp=stack_human_preplay", "demo=none", "preplay=none"]))
     every = Tracking(position_gain=20.0, clearance=0.07, retarget=True, contact_radius=0.03, arrive_tolerance=0.005,
@@ -243,6 +244,7 @@ def test_the_default_follower_is_every_path_option_and_the_paper_presets_keep_th
         assert Tracking.from_config(cfg.demo.tracking) == PAPER_TRACKING
     assert Tracking.from_config(papers["stack_human_preplay"].preplay.tracking) == PAPER_TRACKING
     assert Tracking.from_config(chosen.demo.tracking) == PAPER_TRACKING
+    assert Tracking.from_config(unpinned.demo.tracking) == every  # the command line wins over a preset's pin
 
 
 def test_a_bad_config_fails_the_script_before_training(tmp_path):
