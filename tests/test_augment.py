@@ -850,11 +850,19 @@ def test_each_failed_world_gets_the_whole_reason_of_its_own_episode():
     sim.close()
 
 
-def test_the_metadata_counts_draws_and_failures(generated):
-    _, augmenter, _ = generated
+def test_the_metadata_names_what_made_the_buffer_and_counts_draws_and_failures(generated):
+    from torchrl_demoaug.demos.tracking import PAPER_TRACKING
+
+    demo, augmenter, _ = generated
     meta = augmenter.metadata()
-    assert meta["draws_solved"] == augmenter.draws_solved and meta["draws"] == augmenter.draws
-    assert meta["failures"] == augmenter.failures.as_dict()
+    assert meta == {
+        "task": "pick_and_place", "gripper_action_scale": augmenter.sim.robot.gripper_action_scale,
+        "redraw_solved_starts": augmenter.sim.task.redraw_solved_starts, "clock": False, "demo_source": demo.source,
+        "noise": NoiseRanges().as_dict(), "tracking": PAPER_TRACKING.as_dict(), "randomization": [],
+        "max_scale": MAX_SCALE, "attempts": augmenter.attempts, "successes": augmenter.successes, "retries": 0,
+        "draws": augmenter.draws, "draws_solved": augmenter.draws_solved, "failures": augmenter.failures.as_dict(),
+    }
+    assert meta["successes"] >= 6 and meta["attempts"] >= meta["successes"]
 
 
 def test_generate_draws_theta_from_its_range():
