@@ -497,10 +497,13 @@ def test_the_stack_drag_bends_around_a_top_block_on_its_line():
     assert np.array_equal(bent[..., 2:], straight[..., 2:])  # heights and widths untouched
 
 
-def test_near_a_block_the_path_moves_with_it_instead_of_being_rescaled():
+@pytest.mark.parametrize("start", [(0.1, 0.1), (0.14, 0.07)])  # the recorded start, and one moved by (4, -3) cm
+def test_near_a_block_the_path_moves_with_it_instead_of_being_rescaled(start):
     demo = load_shipped("pick_and_place")
-    # A new goal three times as far on y as recorded: the rescale triples the hand's offset from the block.
-    starts, goals = np.array([[[0.1, 0.1, 0.02]]]), np.array([[[-0.1, -0.5, 0.12]]])
+    # A new goal three times as far on y from the start as recorded: the rescale triples the hand's
+    # offset from the block.
+    starts = np.array([[[*start, 0.02]]])
+    goals = starts + np.array([[[-0.2, -0.6, 0.10]]])
     a, _ = axis_maps(demo, starts, goals)
     assert np.isclose(abs(a[0, 0, 1]), 3.0)
     plain = rescale(demo, starts, goals, 50)
