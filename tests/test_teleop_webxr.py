@@ -150,6 +150,10 @@ def test_a_view_only_server_streams_scenes_and_ignores_input():
             socket.send(TeleopMessage(0.0, (0.0, 0.0, 0.0)).to_json())
             server.publish({"type": "scene", "tick": 1})
             assert json.loads(socket.recv(timeout=10)) == {"type": "scene", "tick": 1}
+        # The scene can reach the client before the server's reader has taken the input: wait for it.
+        deadline = time.monotonic() + 10
+        while server.stats.ignored == 0 and time.monotonic() < deadline:
+            time.sleep(0.01)
         assert server.poll() == [] and server.stats.ignored == 1
     finally:
         server.close()
