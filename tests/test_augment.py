@@ -640,7 +640,7 @@ def test_a_push_from_behind_augments():
 
 def test_the_steered_push_puts_the_hand_behind_where_the_block_is_now():
     """Five worlds pushing along +x (standoff 0.04, push height 0.015): pressed in by the block's lag
-    (at most MAX_PRESS, halved at twice the gain); not pressed within STOP_RADIUS of the goal; a hand
+    (at most MAX_PRESS, halved at twice the gain); held where it is within SETTLE_RADIUS of the goal; a hand
     in front of the block goes round over it, a little farther back, rising first where it is low;
     on the way to the push the hand stays over the block's top until it is above its place, and is
     left alone once there."""
@@ -650,14 +650,14 @@ def test_the_steered_push_puts_the_hand_behind_where_the_block_is_now():
     schedule = PushSchedule(approaching=np.array([True, False]),
                             progress=np.array([0.0, 1.0]), standoff=np.array([0.04, 0.04]), height=0.015)
     step = np.array([1, 1, 1, 0, 0])
-    block = np.array([[0.0, 0.0], [0.195, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
-    hand = np.array([[-0.04, 0.0, 0.015], [0.155, 0.0, 0.015], [0.05, 0.0, 0.1],
+    block = np.array([[0.0, 0.0], [0.165, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+    hand = np.array([[-0.04, 0.0, 0.015], [0.17, 0.02, 0.03], [0.05, 0.0, 0.1],
                      [0.3, 0.2, 0.2], [-0.045, 0.001, 0.1]])
     starts, goals = np.zeros((5, 2)), np.tile([0.2, 0.0], (5, 1))
     targets = np.tile([-0.05, 0.0, 0.015, 0.0], (5, 1))
     out = steered(targets, step, hand, block, starts, goals, schedule)
     np.testing.assert_allclose(out[0], [behind.MAX_PRESS - 0.04, 0.0, 0.015, 0.0])  # 0.2 behind plan: pressed
-    np.testing.assert_allclose(out[1], [0.155, 0.0, 0.015, 0.0])  # 5 mm from the goal: waits behind it
+    np.testing.assert_allclose(out[1], [0.17, 0.02, 0.03, 0.0])  # 3.5 cm from the goal, the hand in front: holds
     np.testing.assert_allclose(out[2], [-0.04 - behind.CLEARANCE, 0.0, behind.OVER_BLOCK, 0.0])  # in front: round
     np.testing.assert_allclose(out[3], [-0.05, 0.0, behind.OVER_BLOCK, 0.0])  # far: over the block's top
     np.testing.assert_allclose(out[4], targets[4])  # above its place: comes down as planned
@@ -667,6 +667,26 @@ def test_the_steered_push_puts_the_hand_behind_where_the_block_is_now():
                                [0.05, 0.0, behind.OVER_BLOCK, 0.0])
     stiffer = steered(targets, step, hand, block, starts, goals, schedule, position_gain=20.0)
     np.testing.assert_allclose(stiffer[0, 0], behind.MAX_PRESS / 2 - 0.04)  # the same action at twice the gain
+
+
+def test_a_push_recorded_low_is_steered_at_the_blocks_centre_height():
+    """test73 is recorded pushing with the hand 1 cm over the table: the steered push holds it at
+    MIN_PUSH_HEIGHT (the block's centre), where the fingertips do not stick to the table; test77,
+    recorded at 2 cm, keeps its own height."""
+    from pathlib import Path
+
+    from torchrl_demoaug.demos.augment import _frames_for_steps
+    from torchrl_demoaug.demos.behind import MIN_PUSH_HEIGHT, PUSH_SEGMENTS, push_schedule
+    from torchrl_demoaug.demos.oculus import import_oculus
+
+    heights = {}
+    for name in ("test73", "test77"):
+        demo = import_oculus(Path(__file__).parent / "data" / "oculus_unseen" / f"{name}.txt", "push")
+        start, end = (demo.segments[s] for s in PUSH_SEGMENTS)
+        recorded = float(np.median(demo.waypoints[start:end + 1, 2]))
+        heights[name] = (recorded, push_schedule(demo, _frames_for_steps(demo.n_frames, 50)).height)
+    assert heights["test73"][0] < MIN_PUSH_HEIGHT - 0.005 and heights["test73"][1] == MIN_PUSH_HEIGHT, heights
+    assert heights["test77"][0] >= MIN_PUSH_HEIGHT and heights["test77"][1] == heights["test77"][0], heights
 
 
 def test_steering_a_push_from_behind_keeps_more_attempts_and_leaves_other_demos_alone():

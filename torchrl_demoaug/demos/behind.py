@@ -33,8 +33,14 @@ PUSH_SEGMENTS = ("push_start", "push_end")
 # unscaled press tipped the block over in 90 to 150 of 512 attempts, docs/BENCHMARKS.md).
 MAX_PRESS = 0.05
 PRESS_GAIN = 10.0
-# Within this of its goal (m) the block is no longer pressed: the hand waits behind it.
-STOP_RADIUS = 0.01
+# Within this of its goal (m) the block is left where it is: the hand holds still. Pushing on, the
+# hand overshot, or was sent round the block as its line to a goal that near swung with every
+# millimetre it slid (test73's traced failures). The task's 5 cm less the centimetre or so a block
+# slides on after the hand stops.
+SETTLE_RADIUS = 0.04
+# The hand pushes no lower than the block's centre (m): lower, the fingertips drag on the table and
+# stick there (test73 is recorded pushing at 1 cm; held at 2 cm, 0.78 -> 0.88 of its attempts kept).
+MIN_PUSH_HEIGHT = 0.02
 # The hand is behind the block when the block is within this angle (rad) of the hand's push line.
 MISALIGNED = np.pi / 6
 # The hand comes down to push once within this (m, in x, y) of its place behind the block ...
@@ -85,13 +91,14 @@ class PushSchedule:
 
 
 def push_schedule(demo: Demonstration, frames: np.ndarray) -> PushSchedule:
-    """The schedule of a push from behind over the episode steps that use ``frames`` of it."""
+    """The schedule of a push from behind over the episode steps that use ``frames`` of it; the push's
+    height is the recorded one, at least ``MIN_PUSH_HEIGHT``."""
     start, end = (demo.segments[name] for name in PUSH_SEGMENTS)
     offsets = pushed_offsets(demo)[frames]
     span = demo.goals[0, :2] - demo.object_starts[0, :2]
     pushed = demo.waypoints[frames, :2] + offsets
     progress = np.clip((pushed - demo.object_starts[0, :2]) @ span / max(span @ span, 1e-12), 0.0, 1.0)
-    height = float(np.median(demo.waypoints[start:end + 1, 2]))
+    height = max(float(np.median(demo.waypoints[start:end + 1, 2])), MIN_PUSH_HEIGHT)
     return PushSchedule(frames < start, progress, np.linalg.norm(offsets, axis=-1), height)
 
 
@@ -105,8 +112,9 @@ def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.n
       over the block's top (rising first where it is low beside it), and comes down only once it
       is there: coming down on the way, it lands on the block or knocks it the wrong way;
     - pushing, the hand is put behind the block on its line to the goal at the push's height,
-      pressed in by as far as the block lags its planned place on the line (at most ``MAX_PRESS``;
-      not within ``STOP_RADIUS`` of the goal, where it waits), times ``PRESS_GAIN / position_gain``.
+      pressed in by as far as the block lags its planned place on the line (at most ``MAX_PRESS``),
+      times ``PRESS_GAIN / position_gain``;
+    - once the block is within ``SETTLE_RADIUS`` of its goal, the hand holds where it is.
     """
     out = targets.copy()
     to_goal = goals - block
@@ -119,11 +127,13 @@ def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.n
     lag = np.clip(remaining - planned_remaining, 0.0, MAX_PRESS) * (PRESS_GAIN / position_gain)
     down = hand[:, 2] < schedule.height + DOWN
     # Pressed once down behind the block; kept a little farther back while coming down or going round.
-    press = np.where(aligned & down, np.where(remaining > STOP_RADIUS, lag, 0.0), -CLEARANCE)
+    press = np.where(aligned & down, lag, -CLEARANCE)
     behind = block + direction * (press - schedule.standoff[step])[:, None]
     out[pushing, :2] = behind[pushing]
     out[pushing, 2] = schedule.height
-    placing = ~pushing | ~aligned
+    settled = pushing & (remaining < SETTLE_RADIUS)
+    out[settled, :3] = hand[settled]
+    placing = (~pushing | ~aligned) & ~settled
     away = np.linalg.norm(out[:, :2] - hand[:, :2], axis=-1) > ARRIVED
     lift = placing & away
     out[lift, 2] = np.maximum(out[lift, 2], OVER_BLOCK)
