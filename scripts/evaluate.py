@@ -23,7 +23,8 @@ moved, dropped, the other block hit before the run's demonstration turns to it, 
 
 Transfer: ``--sim panda-gym`` also runs the policy in panda-gym's PyBullet task of the
 same name, zero-shot, the observation and action mapped as envs/panda_gym_transfer.py
-says; ``--sim twin`` on the MuJoCo twin of the hardware env at the hardware's settings
+says, twice for a task whose fingers move there: from panda-gym's own start (fingers closed) and
+from the project's (fingers open, ``panda_gym_open_start``); ``--sim twin`` on the MuJoCo twin of the hardware env at the hardware's settings
 (hardware/twin_transfer.py: wrist-camera images through the AprilTag tracker, the 0.25 m/s
 speed cap), scored by the twin's physics, with the perception's verdict beside it;
 ``--sim twin-stretched`` the same with a capped step taking the control periods it needs
@@ -154,10 +155,15 @@ def transfer(args, policy, cfg, epoch: int, own: float, task) -> None:
     rows = [("this project's (MuJoCo)", f"{own:.3f}", "")]
     result = {"episodes": args.episodes, "seed": args.seed, "epoch": epoch, "own": own}
     if "panda-gym" in args.sim:
-        from torchrl_demoaug.envs.panda_gym_transfer import PANDA_GYM_IDS, panda_gym_success
+        from torchrl_demoaug.envs.panda_gym_transfer import BLOCKED_GRIPPER, PANDA_GYM_IDS, panda_gym_success
 
+        name = f"panda-gym {PANDA_GYM_IDS[task.name]} (PyBullet)"
         result["panda_gym"] = panda_gym_success(policy, task, args.episodes, args.seed, scale, clock_of(cfg))
-        rows.append((f"panda-gym {PANDA_GYM_IDS[task.name]} (PyBullet)", f"{result['panda_gym']:.3f}", ""))
+        rows.append((f"{name}, its own start (fingers closed)", f"{result['panda_gym']:.3f}", ""))
+        if task.name not in BLOCKED_GRIPPER:  # blocked fingers stay closed: one start only
+            result["panda_gym_open_start"] = panda_gym_success(policy, task, args.episodes, args.seed, scale,
+                                                               clock_of(cfg), open_start=True)
+            rows.append((f"{name}, the project's start (fingers open)", f"{result['panda_gym_open_start']:.3f}", ""))
     for sim, capped_steps in (("twin", "shortened"), ("twin-stretched", "stretched")):
         if sim not in args.sim:
             continue

@@ -7,8 +7,9 @@ import pytest
 import torch
 from tensordict.nn import TensorDictModule
 
-from torchrl_demoaug.envs.layout import EE_POSITION, block_position
+from torchrl_demoaug.envs.layout import EE_POSITION, GRIPPER_WIDTH, block_position
 from torchrl_demoaug.envs.panda_gym_transfer import (
+    BLOCKED_GRIPPER,
     make_panda_gym_env,
     panda_gym_action,
     panda_gym_episode,
@@ -66,3 +67,30 @@ def test_a_policy_of_the_projects_layout_acts_in_panda_gym(task_name):
             assert np.linalg.norm(ee - (block + [0.0, 0.0, 0.05])) < 0.01, (seed, ee, block)
     finally:
         env.close()
+
+
+@pytest.mark.parametrize("task_name", ["push", "pick_and_place", "stack"])
+def test_the_projects_start_opens_the_fingers_panda_gym_closes(task_name):
+    """panda-gym resets its fingers closed; with ``open_start`` the policy's first observation shows
+    them open as the project's reset leaves them (MAX_GRIPPER_WIDTH), where panda-gym does not block them."""
+    from torchrl_demoaug.robot import MAX_GRIPPER_WIDTH
+
+    task = make_task(task_name)
+    first = {}
+    env = make_panda_gym_env(task)
+    try:
+        for open_start in (False, True):
+            seen = []
+
+            def still(observation, desired_goal, seen=seen):
+                seen.append(observation[0, GRIPPER_WIDTH.start].item())
+                return torch.zeros(1, 4)
+
+            panda_gym_episode(env, TensorDictModule(still, ["observation", "desired_goal"], ["action"]), task, 0, 0.3,
+                              open_start=open_start)
+            first[open_start] = seen[0]
+    finally:
+        env.close()
+    assert first[False] == pytest.approx(0.0, abs=1e-3)
+    expected = 0.0 if task_name in BLOCKED_GRIPPER else MAX_GRIPPER_WIDTH
+    assert first[True] == pytest.approx(expected, abs=1e-3), first

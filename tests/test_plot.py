@@ -183,12 +183,13 @@ def test_a_record_keeps_the_final_policys_evaluation_only_if_it_scored_the_last_
 def test_the_transfer_table_shows_each_sim_a_record_was_scored_in(tmp_path):
     import json
 
-    for seed, scores in enumerate([{"panda_gym": 0.5}, {"panda_gym": 0.25, "twin": 0.75, "twin_stretched": 0.8}]):
+    for seed, scores in enumerate([{"panda_gym": 0.5}, {"panda_gym": 0.25, "panda_gym_open_start": 0.5, "twin": 0.75,
+                                                         "twin_stretched": 0.8}]):
         record = tmp_path / f"seed{seed}"
         write_run(record, "push_quick", [0.9])
         with (record / "train_config.yaml").open("a") as config:
             config.write(f"seed: {seed}\n")
         (record / "transfer.json").write_text(json.dumps({"episodes": 4, "seed": 123, "epoch": 0, "own": 1.0, **scores}))
     out = run_plot(str(tmp_path), "--out", str(tmp_path / "curves.png")).stdout
-    assert "| push_quick | 0 | 4 | 1.000 | 0.500 | - | - |" in out  # scored in panda-gym only
-    assert "| push_quick | 1 | 4 | 1.000 | 0.250 | 0.750 | 0.800 |" in out
+    assert "| push_quick | 0 | 4 | 1.000 | 0.500 | - | - | - |" in out  # scored in panda-gym only
+    assert "| push_quick | 1 | 4 | 1.000 | 0.250 | 0.500 | 0.750 | 0.800 |" in out

@@ -11,7 +11,11 @@ What is mapped, as the project's env would do it:
 - panda-gym's push blocks the gripper (a 3-D action, no width in the observation):
   the policy sees its fingers closed (width 0) and its gripper action is dropped;
 - an episode lasts the project's task's steps (stack 100, where panda-gym stops at 50),
-  and success is the project's rule (every block within its task's distance of its goal).
+  and success is the project's rule (every block within its task's distance of its goal);
+- the start: panda-gym resets its fingers closed, the project's env (and the hardware's reset
+  procedure) open, 8 cm apart. ``open_start`` opens panda-gym's fingers at the reset, before the
+  first observation, as the project's env starts; without it the policy starts as panda-gym does.
+  A gripper panda-gym blocks (push) stays closed either way.
 
 Needs the ``transfer`` extra: ``pip install -e '.[transfer]'``.
 """
@@ -24,9 +28,11 @@ from tensordict import TensorDict
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from torchrl_demoaug.envs.layout import GRIPPER_WIDTH, with_clock
+from torchrl_demoaug.robot import MAX_GRIPPER_WIDTH
 from torchrl_demoaug.tasks import Task
 
 PANDA_GYM_IDS = {"push": "PandaPush-v3", "pick_and_place": "PandaPickAndPlace-v3", "stack": "PandaStack-v3"}
+BLOCKED_GRIPPER = frozenset({"push"})  # the tasks whose fingers panda-gym blocks closed
 CLOSED_WIDTH = 0.0  # what a policy sees of panda-gym push's blocked fingers
 
 
@@ -58,12 +64,24 @@ def panda_gym_action(action: np.ndarray, blocked_gripper: bool, gripper_action_s
     return np.concatenate([action[:3], action[3:] * gripper_action_scale])
 
 
+def open_fingers(env) -> dict:
+    """panda-gym's fingers set as the project's reset sets its own (``MAX_GRIPPER_WIDTH`` apart, each
+    finger joint half of it); the observation then."""
+    robot = env.unwrapped.robot
+    robot.sim.set_joint_angles(robot.body_name, joints=robot.fingers_indices, angles=np.full(2, MAX_GRIPPER_WIDTH / 2))
+    return env.unwrapped._get_obs()
+
+
 @torch.no_grad()
-def panda_gym_episode(env, policy, task: Task, seed: int, gripper_action_scale: float, clock: bool = False) -> dict:
+def panda_gym_episode(env, policy, task: Task, seed: int, gripper_action_scale: float, clock: bool = False,
+                      open_start: bool = False) -> dict:
     """One episode of the deterministic ``policy`` in panda-gym's ``env``; its last observation.
-    ``clock``: the policy reads the episode clock (``env.clock``) after the observation."""
+    ``clock``: the policy reads the episode clock (``env.clock``) after the observation; ``open_start``:
+    the fingers open at the reset, as the project's env starts (a blocked gripper stays closed)."""
     blocked = bool(env.unwrapped.robot.block_gripper)
     observation, _ = env.reset(seed=seed)
+    if open_start and not blocked:
+        observation = open_fingers(env)
     for step in range(task.max_episode_steps):
         projected = project_observation(observation["observation"], blocked)
         if clock:
@@ -79,12 +97,13 @@ def panda_gym_episode(env, policy, task: Task, seed: int, gripper_action_scale: 
 
 
 def panda_gym_success(policy, task: Task, episodes: int, seed: int, gripper_action_scale: float,
-                      clock: bool = False) -> float:
+                      clock: bool = False, open_start: bool = False) -> float:
     """The deterministic ``policy``'s success share over ``episodes`` panda-gym episodes
     (episode k reset with seed ``seed + k``), by the project's success rule."""
     env = make_panda_gym_env(task)
     try:
-        last = [panda_gym_episode(env, policy, task, seed + k, gripper_action_scale, clock) for k in range(episodes)]
+        last = [panda_gym_episode(env, policy, task, seed + k, gripper_action_scale, clock, open_start)
+                for k in range(episodes)]
     finally:
         env.close()
     return sum(bool(task.is_success(o["achieved_goal"], o["desired_goal"])) for o in last) / episodes

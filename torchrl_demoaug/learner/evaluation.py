@@ -16,12 +16,12 @@ from torchrl_demoaug.envs.layout import block_tilt
 
 EVALUATION_FILE = "evaluation.json"  # a run's final policy scored by scripts/evaluate.py --save, filed with its record
 TRANSFER_FILE = "transfer.json"  # ... and zero-shot elsewhere (evaluate.py --sim panda-gym twin --save), likewise
-TRANSFER_KEYS = ("episodes", "seed", "epoch", "own", "panda_gym", "twin", "twin_stretched")  # as transfer.json lists them
+TRANSFER_KEYS = ("episodes", "seed", "epoch", "own", "panda_gym", "panda_gym_open_start", "twin", "twin_stretched")  # as transfer.json lists them
 TRANSFER_MATCH = ("epoch", "seed", "episodes")  # one transfer.json: scores of one checkpoint, seed and episode count
 
 
 def save_transfer(run_dir: Path, result: dict) -> tuple[Path, str | None]:
-    """Write ``result`` (``{"episodes", "seed", "epoch", "own", and any of "panda_gym", "twin", "twin_stretched"}``) to the run's
+    """Write ``result`` (``{"episodes", "seed", "epoch", "own", and any of TRANSFER_KEYS' scores}``) to the run's
     ``transfer.json``, merged into the scores already there when they are of the same checkpoint, seed and
     episode count (another ``--sim``'s); a file of another checkpoint, seed or count is replaced, since one file
     describes one such triple. Returns the path and, when a file was replaced, what differed."""

@@ -11,7 +11,7 @@ import json
 import numpy as np
 from omegaconf import OmegaConf
 
-from torchrl_demoaug.learner.evaluation import TRANSFER_FILE
+from torchrl_demoaug.learner.evaluation import TRANSFER_FILE, TRANSFER_KEYS
 
 
 def summarize(runs, threshold: float) -> list[str]:
@@ -84,9 +84,9 @@ def transfer_table(runs) -> list[str]:
     policy's success in this project's sim and zero-shot in panda-gym's task and on the hardware's MuJoCo twin
     (by its physics; its steps shortened or stretched by the speed cap), over the same count of episodes; "-" for
     a sim it was not scored in."""
-    header = ("| experiment | seed | episodes | this project's sim (MuJoCo) | panda-gym (PyBullet) | hardware twin "
-              "| hardware twin, stretched steps |")
-    lines = [header, "|---|---|---|---|---|---|---|"]
+    header = ("| experiment | seed | episodes | this project's sim (MuJoCo) | panda-gym (PyBullet) "
+              "| panda-gym, the fingers open at the start | hardware twin | hardware twin, stretched steps |")
+    lines = [header, "|---|---|---|---|---|---|---|---|"]
     for name, seeds in sorted(runs.items()):
         for columns in seeds:
             path = columns["record"] / TRANSFER_FILE
@@ -94,7 +94,7 @@ def transfer_table(runs) -> list[str]:
                 transfer = json.loads(path.read_text())
                 seed = OmegaConf.load(columns["record"] / "train_config.yaml").seed
                 scores = " | ".join(f"{transfer[key]:.3f}" if key in transfer else "-"
-                                    for key in ("own", "panda_gym", "twin", "twin_stretched"))
+                                    for key in TRANSFER_KEYS[3:])
                 lines.append(f"| {name} | {seed} | {transfer['episodes']} | {scores} |")
     return lines if len(lines) > 2 else []
 
