@@ -37,8 +37,8 @@ env:
   velocity_smoothing: 0.5
   hidden_block_follow_radius: 0.05  # m: a block hidden this close to the hand (under or between the
                                     # fingers) moves with it; 0: it keeps its last seen pose
-  capped_steps: shortened           # a step the speed cap holds back: shortened (one period, moves less)
-                                    # or stretched (the periods the cap needs: moves as in training, slower)
+  capped_steps: stretched           # a step the speed cap holds back: stretched (the periods the cap needs:
+                                    # moves as in training, slower) or shortened (one period, moves less)
 
 safety:
   workspace_min: [-0.25, -0.3, 0.01]

@@ -27,11 +27,12 @@ says, twice for a task whose fingers move there: from panda-gym's own start (fin
 from the project's (fingers open, ``panda_gym_open_start``); ``--sim twin`` on the MuJoCo twin of the hardware env at the hardware's settings
 (hardware/twin_transfer.py: wrist-camera images through the AprilTag tracker, the 0.25 m/s
 speed cap), scored by the twin's physics, with the perception's verdict beside it;
-``--sim twin-stretched`` the same with a capped step taking the control periods it needs
-(``HardwareEnvConfig.capped_steps``); ``--sim panda-gym twin`` both. ``--save`` writes the scores to ``transfer.json`` (results.py files it),
+capped steps shortened to one control period; ``--sim twin-stretched`` the same with a capped
+step taking the control periods it needs, as the hardware env steps by default
+(``HardwareEnvConfig.capped_steps``); ``--sim panda-gym twin-stretched`` both. ``--save`` writes the scores to ``transfer.json`` (results.py files it),
 merged into one of the same checkpoint, seed and episode count that the other ``--sim`` wrote:
 
-    python scripts/evaluate.py runs/pick_and_place/<run> --episodes 100 --sim panda-gym twin --save
+    python scripts/evaluate.py runs/pick_and_place/<run> --episodes 100 --sim panda-gym twin-stretched --save
 
 Exploration: ``--explore SIGMA SHARE`` scores the policy with Gaussian noise of
 SIGMA on its actions and SHARE of them uniformly random (the paper's 0.2 0.3):
@@ -68,9 +69,9 @@ def main() -> None:
     parser.add_argument("--sim", nargs="+", choices=["own", "panda-gym", "twin", "twin-stretched"], default=["own"],
                         help="panda-gym: also in panda-gym's PyBullet task of the same name, zero-shot (the transfer "
                         "extra); twin: also on the MuJoCo twin of the hardware env at the hardware's settings (perception "
-                        "in the loop, the 0.25 m/s speed cap; about 5 s an episode on one core); twin-stretched: the "
-                        "same with the cap stretching a step over the periods it needs rather than shortening it "
-                        "(the hardware env's capped_steps=stretched); with --save, the scores go to "
+                        "in the loop, the 0.25 m/s speed cap; about 5 s an episode on one core), a capped step "
+                        "shortened to one period; twin-stretched: the same with the cap stretching a step over the "
+                        "periods it needs, as the hardware env does by default (capped_steps=stretched); with --save, the scores go to "
                         "<run_dir>/transfer.json")
     parser.add_argument("--twin-max-frames-unseen", type=int, default=None, metavar="K",
                         help="with --sim twin: end an episode when a block is unseen for more than K frames, as the "

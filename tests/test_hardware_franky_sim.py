@@ -158,7 +158,8 @@ def test_targets_are_speed_capped_and_clipped_to_the_workspace_box(rig, tmp_path
     # the arm is within one capped step of it, however fast franky-sim's 1 kHz loop runs on a loaded machine.
     box_top = START[2] + 0.01
     safety = SafetyLimits(workspace_max=(0.25, 0.3, box_top), max_ee_speed=0.2)
-    env = make_env(rig, tmp_path, safety=safety, max_episode_steps=100)
+    # One period a step: every target sent is one capped period's (a stretched step sends several).
+    env = make_env(rig, tmp_path, safety=safety, max_episode_steps=100, capped_steps="shortened")
     td = env.reset()
     outputs = run_steps(env, td, [[0.0, 0.0, 1.0, 0.0]] * 100)  # straight up, far past the box
     steps, _, summary = load_episode(tmp_path / "episodes" / "episode_0000")
@@ -180,7 +181,8 @@ def test_targets_are_speed_capped_and_clipped_to_the_workspace_box(rig, tmp_path
 
 def test_a_lost_block_stops_the_episode_and_the_arm_holds(rig, tmp_path):
     _, driver, twin = rig
-    env = make_env(rig, tmp_path)
+    # One period a step (1 cm), the steps this scenario's frame count was written for.
+    env = make_env(rig, tmp_path, capped_steps="shortened")
     td = env.reset()
     run_steps(env, td, [[0.0, 0.0, 0.0, 0.0]] * 3)
     twin.world_from_blocks[0] = twin.world_from_blocks[0].copy()

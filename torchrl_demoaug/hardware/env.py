@@ -18,12 +18,13 @@ An episode:
 - step: the action means what it means in sim (EE target = EE + 0.05 m *
   a[:3], gripper width target = width + 0.2 m * gripper_action_scale * a[3]); the target is
   speed-limited and clipped to the workspace box (safety.py), sent, and one
-  control period later the state and a camera frame are read. With
-  ``capped_steps="stretched"`` a step the speed cap would shorten takes as many
-  control periods as the cap needs instead, the target moving at the cap from
+  control period later the state and a camera frame are read. A step the speed
+  cap would shorten takes as many control periods as the cap needs instead (the
+  default, ``capped_steps="stretched"``), the target moving at the cap from
   wherever the arm is, and the frame is read after the last: the arm moves as far
   per action as in training (about 3 cm where the default cap allows 1 cm), at the
-  cap's speed, and an episode takes longer.
+  cap's speed, and an episode takes longer. ``capped_steps="shortened"`` keeps one
+  period a step: the arm moves 1 cm where the policy asked for 3.
 - the episode ends (``done`` and ``truncated``, the robot holding) at the
   task's episode length, on a robot error, when a block has not been seen for
   more than ``max_frames_unseen`` frames in which it should have been (it was
@@ -101,9 +102,11 @@ class HardwareEnvConfig:
     velocity_smoothing: float = 0.5
     hidden_block_follow_radius: float = 0.05  # a hidden block this close to the hand moves with it (0: stays put)
     safety: SafetyLimits = field(default_factory=SafetyLimits)
-    # A step whose target the speed cap would hold back: "shortened" moves as far as one control period
-    # at the cap allows; "stretched" takes as many periods as the cap needs to get there.
-    capped_steps: str = "shortened"
+    # A step whose target the speed cap would hold back: "stretched" takes as many periods as the cap
+    # needs to get there, so the arm moves per action as in training, slower (of the five policies
+    # scored on the twin both ways none did worse so, docs/RESULTS.md "On the twin at the robot's speed cap");
+    # "shortened" moves as far as one control period at the cap allows.
+    capped_steps: str = "stretched"
 
     def __post_init__(self):
         if self.capped_steps not in CAPPED_STEPS:
