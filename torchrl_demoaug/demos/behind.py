@@ -39,7 +39,7 @@ PRESS_GAIN = 10.0
 # slides on after the hand stops.
 SETTLE_RADIUS = 0.04
 # The hand pushes no lower than the block's centre (m): lower, the fingertips drag on the table and
-# stick there (test73 is recorded pushing at 1 cm; held at 2 cm, 0.78 -> 0.88 of its attempts kept).
+# stick there (test73 is recorded pushing at 1 cm; docs/BENCHMARKS.md, "The steered push").
 MIN_PUSH_HEIGHT = 0.02
 # The hand is behind the block when the block is within this angle (rad) of the hand's push line.
 MISALIGNED = np.pi / 6

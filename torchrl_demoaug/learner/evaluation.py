@@ -16,7 +16,8 @@ from torchrl_demoaug.envs.layout import block_tilt
 
 EVALUATION_FILE = "evaluation.json"  # a run's final policy scored by scripts/evaluate.py --save, filed with its record
 TRANSFER_FILE = "transfer.json"  # ... and zero-shot elsewhere (evaluate.py --sim panda-gym twin --save), likewise
-TRANSFER_KEYS = ("episodes", "seed", "epoch", "own", "panda_gym", "panda_gym_open_start", "twin", "twin_stretched")  # as transfer.json lists them
+TRANSFER_SCORES = ("own", "panda_gym", "panda_gym_open_start", "twin", "twin_stretched")  # one per sim scored
+TRANSFER_KEYS = ("episodes", "seed", "epoch", *TRANSFER_SCORES)  # as transfer.json lists them
 TRANSFER_MATCH = ("epoch", "seed", "episodes")  # one transfer.json: scores of one checkpoint, seed and episode count
 
 

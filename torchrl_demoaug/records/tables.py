@@ -11,7 +11,7 @@ import json
 import numpy as np
 from omegaconf import OmegaConf
 
-from torchrl_demoaug.learner.evaluation import TRANSFER_FILE, TRANSFER_KEYS
+from torchrl_demoaug.learner.evaluation import TRANSFER_FILE, TRANSFER_SCORES
 
 
 def summarize(runs, threshold: float) -> list[str]:
@@ -94,7 +94,7 @@ def transfer_table(runs) -> list[str]:
                 transfer = json.loads(path.read_text())
                 seed = OmegaConf.load(columns["record"] / "train_config.yaml").seed
                 scores = " | ".join(f"{transfer[key]:.3f}" if key in transfer else "-"
-                                    for key in TRANSFER_KEYS[3:])
+                                    for key in TRANSFER_SCORES)
                 lines.append(f"| {name} | {seed} | {transfer['episodes']} | {scores} |")
     return lines if len(lines) > 2 else []
 
