@@ -182,8 +182,8 @@ def test_targets_are_speed_capped_and_clipped_to_the_workspace_box(rig, tmp_path
 def test_a_lost_block_stops_the_episode_and_the_arm_holds(rig, tmp_path):
     _, driver, twin = rig
     # One period a step (1 cm): the lost block's place stays in the camera's view while its frames are
-    # counted. Stretched 1.5 cm steps carry the camera past it first (4 frames counted in 30 steps),
-    # and a block that is neither in view nor near the hand is not counted as unseen.
+    # counted. Stretched 1.5 cm steps carry the camera past it first, and a block that is neither in
+    # view nor near the hand is not counted as unseen.
     env = make_env(rig, tmp_path, capped_steps="shortened")
     td = env.reset()
     run_steps(env, td, [[0.0, 0.0, 0.0, 0.0]] * 3)

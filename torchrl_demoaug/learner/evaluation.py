@@ -22,7 +22,7 @@ TRANSFER_MATCH = ("epoch", "seed", "episodes")  # one transfer.json: scores of o
 
 
 def save_transfer(run_dir: Path, result: dict) -> tuple[Path, str | None]:
-    """Write ``result`` (``{"episodes", "seed", "epoch", "own", and any of TRANSFER_KEYS' scores}``) to the run's
+    """Write ``result`` (``{"episodes", "seed", "epoch", and any of TRANSFER_SCORES}``) to the run's
     ``transfer.json``, merged into the scores already there when they are of the same checkpoint, seed and
     episode count (another ``--sim``'s); a file of another checkpoint, seed or count is replaced, since one file
     describes one such triple. Returns the path and, when a file was replaced, what differed."""
