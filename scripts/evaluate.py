@@ -137,12 +137,15 @@ def main() -> None:
 def why(args, policy, cfg) -> None:
     """The failed episodes by reason, on the same starts (a rollout of its own)."""
     from torchrl_demoaug.demos.augment import first_step_of_each_block
+    from torchrl_demoaug.demos.tracking import Tracking
     from torchrl_demoaug.learner.demo_sources import load_demonstration
     from torchrl_demoaug.learner.evaluation import evaluate_with_reasons
 
     env = make_panda_env(cfg, args.episodes, args.seed)
     recording = cfg.demo.get("name") if cfg.demo.source == "human" else None
-    schedule = first_step_of_each_block(load_demonstration(recording, cfg.env.task), env.task.max_episode_steps) if recording else None
+    path_share = Tracking.from_config(cfg.demo.get("tracking")).path_share
+    schedule = (first_step_of_each_block(load_demonstration(recording, cfg.env.task), env.task.max_episode_steps, path_share)
+                if recording else None)
     _, report, by_place = evaluate_with_reasons(env, policy, schedule)
     print(f"failed episodes by reason: {report.summary() or 'none'}")
     if by_place:

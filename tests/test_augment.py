@@ -10,6 +10,7 @@ from torchrl_demoaug.demos.augment import (
     DemoFollower,
     augmenter_for,
     axis_maps,
+    first_step_of_each_block,
     generate,
     load_demo_buffer,
     rescale,
@@ -20,7 +21,7 @@ from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.generated import GeneratedSuccesses
 from torchrl_demoaug.demos.noise import NoiseRanges, OUNoise
 from torchrl_demoaug.demos.oculus import load_shipped
-from torchrl_demoaug.demos.tracking import GRIPPER_DELAY_STEPS, track
+from torchrl_demoaug.demos.tracking import GRIPPER_DELAY_STEPS, Tracking, track
 from torchrl_demoaug.envs.core import TaskSimulation
 from torchrl_demoaug.envs.layout import block_position
 from torchrl_demoaug.tasks import make_task
@@ -133,6 +134,22 @@ def test_time_stretch_and_gripper_delay():
     delayed = rescale(demo, starts, goals, n_steps=50)
     np.testing.assert_array_equal(delayed[:, GRIPPER_DELAY_STEPS:, 3], targets[:, :-GRIPPER_DELAY_STEPS, 3])
     np.testing.assert_array_equal(delayed[:, :, :3], targets[:, :, :3])
+
+
+def test_path_share_plays_the_recording_early_and_holds_its_end():
+    # path_share 0.6 of 50 steps: the whole recording over the first 30 steps (as a 30-step episode
+    # plays it), then its last waypoint held for the 20 left.
+    demo = load_shipped("pick_and_place")
+    starts, goals = task_draws("pick_and_place", 3)
+    early = rescale(demo, starts, goals, n_steps=50, gripper_delay=0, path_share=0.6)
+    np.testing.assert_array_equal(early[:, :30], rescale(demo, starts, goals, n_steps=30, gripper_delay=0))
+    np.testing.assert_array_equal(early[:, 30:], np.broadcast_to(early[:, 29:30], (3, 20, 4)))
+    np.testing.assert_array_equal(rescale(demo, starts, goals, 50, path_share=1.0), rescale(demo, starts, goals, 50))
+    stack = load_shipped("stack")
+    assert first_step_of_each_block(stack, 100, 0.5)[1] == first_step_of_each_block(stack, 50)[1]
+    for share in (0.0, 1.2, -0.5):
+        with pytest.raises(ValueError, match=r"tracking.path_share must be in \(0, 1\]"):
+            Tracking(path_share=share)
 
 
 # -- OU noise ---------------------------------------------------------------------------------
@@ -528,7 +545,6 @@ def test_near_a_block_the_path_moves_with_it_instead_of_being_rescaled(start):
 
 def test_retarget_aims_the_top_blocks_path_where_it_lies_at_the_turn():
     from torchrl_demoaug.demos.augment import first_step_of_each_block
-    from torchrl_demoaug.demos.tracking import Tracking
     from torchrl_demoaug.envs.layout import block_position
 
     demo = load_shipped("stack")
@@ -557,7 +573,6 @@ def test_retarget_aims_the_top_blocks_path_where_it_lies_at_the_turn():
 
 def test_the_path_waits_for_the_hand_before_the_fingers_close():
     from torchrl_demoaug.demos.augment import CLOSED_WIDTH, MAX_WAIT
-    from torchrl_demoaug.demos.tracking import Tracking
 
     demo = load_shipped("pick_and_place")
     starts, goals = np.array([[[0.1, 0.1, 0.02]]] * 2), np.array([[[-0.1, -0.1, 0.12]]] * 2)

@@ -10,3 +10,4 @@ contact_radius: 0.03     # within 3 cm of a block's start and goal the path move
 retarget: true           # the path to stack's top block starts from where it lies at the turn
 arrive_tolerance: 0.005  # the path waits for the hand to come within 5 mm before the fingers close
 steer_push: true         # a push from behind: the hand steered behind where the block is now
+path_share: 1.0          # the recording stretched over the whole episode (the paper's timing)

@@ -91,12 +91,15 @@ def axis_maps(demo: Demonstration, object_starts: np.ndarray, goals: np.ndarray,
     return a, b
 
 
-def _frames_for_steps(n_frames: int, n_steps: int) -> np.ndarray:
-    """Recording frame used as the target of each step: the whole recording stretched over the episode."""
+def _frames_for_steps(n_frames: int, n_steps: int, path_share: float = 1.0) -> np.ndarray:
+    """Recording frame used as the target of each step: the whole recording stretched over the
+    episode's first ``path_share`` of steps (at least 2), its last frame held over the rest."""
     if n_steps < 2:
         raise ValueError(f"an episode needs at least 2 steps, got {n_steps}")
-    # First frame at step 0, last frame at the last step (round half up).
-    return np.floor(np.arange(n_steps) * (n_frames - 1) / (n_steps - 1) + 0.5).astype(np.int64)
+    path_steps = max(2, min(n_steps, round(path_share * n_steps)))
+    # First frame at step 0, last frame at the path's last step (round half up).
+    played = np.floor(np.arange(path_steps) * (n_frames - 1) / (path_steps - 1) + 0.5).astype(np.int64)
+    return np.concatenate([played, np.full(n_steps - path_steps, n_frames - 1, dtype=np.int64)])
 
 
 def _segment_plan(demo: Demonstration, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -179,10 +182,11 @@ def keep_contact(demo: Demonstration, frames: np.ndarray, block: np.ndarray, res
     return result
 
 
-def first_step_of_each_block(demo: Demonstration, n_steps: int) -> np.ndarray:
-    """Per block, the first of ``n_steps`` steps at which the demonstration's path serves it
-    (stack: the top block from "switch" on; 0 for a block served from the start)."""
-    block_of_step, _ = _segment_plan(demo, _frames_for_steps(demo.n_frames, n_steps))
+def first_step_of_each_block(demo: Demonstration, n_steps: int, path_share: float = 1.0) -> np.ndarray:
+    """Per block, the first of ``n_steps`` steps at which the demonstration's path (played over
+    ``path_share`` of them) serves it (stack: the top block from "switch" on; 0 for a block served
+    from the start)."""
+    block_of_step, _ = _segment_plan(demo, _frames_for_steps(demo.n_frames, n_steps, path_share))
     return np.array([np.flatnonzero(block_of_step == k)[0] if (block_of_step == k).any() else 0
                      for k in range(len(demo.object_starts))])
 
@@ -197,6 +201,7 @@ def rescale(
     gripper_delay: int = GRIPPER_DELAY_STEPS,
     clearance: float = 0.0,
     contact_radius: float = 0.0,
+    path_share: float = 1.0,
 ) -> np.ndarray:
     """Per-step targets ``[N, n_steps, 4]`` (ee x, y, z, gripper width) for N new episodes.
 
@@ -204,11 +209,12 @@ def rescale(
     the rescaled waypoints (eq. 1-3, one map per segment); the width target of
     step t is the recorded width of step ``t - gripper_delay`` (never rescaled).
     ``clearance`` > 0 bends stack's drag around the top block (``detour``; 0, the paper's: straight);
-    ``contact_radius`` > 0 keeps the hand's path near a block as recorded (``keep_contact``).
+    ``contact_radius`` > 0 keeps the hand's path near a block as recorded (``keep_contact``);
+    ``path_share`` < 1 plays the recording over that share of the steps and holds its end after.
     A push from behind (demos/behind.py) maps the pushed block's path, the hand behind it.
     """
     a, b = axis_maps(demo, object_starts, goals, max_scale)
-    frames = _frames_for_steps(demo.n_frames, n_steps)
+    frames = _frames_for_steps(demo.n_frames, n_steps, path_share)
     block, rescaled = _segment_plan(demo, frames)
     recorded = demo.waypoints[frames, :3]  # [S, 3]
     if pushes_from_behind(demo):
@@ -267,10 +273,10 @@ class DemoFollower:
         self.object_starts = np.zeros((num_worlds, n_objects, 3))
         self.goals = np.zeros((num_worlds, n_objects, 3))
         # (step, block) pairs at which the path turns to a block that was not served from the start
-        turns = first_step_of_each_block(demo, n_steps)
+        turns = first_step_of_each_block(demo, n_steps, tracking.path_share)
         self._turns = [(int(step), k) for k, step in enumerate(turns) if step > 0]
         steer = tracking.steer_push and pushes_from_behind(demo)
-        self._push = push_schedule(demo, _frames_for_steps(demo.n_frames, n_steps)) if steer else None
+        self._push = push_schedule(demo, _frames_for_steps(demo.n_frames, n_steps, tracking.path_share)) if steer else None
 
     def reset(self, mask: np.ndarray | None, object_starts: np.ndarray, goals: np.ndarray) -> None:
         """New episodes in the worlds of ``mask`` (all if None); ``object_starts``, ``goals`` ``[N, n_obj, 3]`` of ALL worlds."""
@@ -286,6 +292,7 @@ class DemoFollower:
         return rescale(
             self.demo, self.object_starts[worlds], self.goals[worlds], self.n_steps,
             gripper_delay=tracking.gripper_delay, clearance=tracking.clearance, contact_radius=tracking.contact_radius,
+            path_share=tracking.path_share,
         )
 
     def _retarget(self, observation: np.ndarray, step: np.ndarray) -> None:
@@ -364,7 +371,7 @@ class DemoAugmenter:
         self._again = np.zeros(sim.num_worlds, dtype=bool)  # the world's next attempt repeats its draw
         self.failures = FailureReport()
         self.batch_reasons = np.zeros(0, dtype=object)
-        self._first_step_of_block = first_step_of_each_block(demo, self.n_steps)
+        self._first_step_of_block = first_step_of_each_block(demo, self.n_steps, tracking.path_share)
 
     def run_batch(self) -> tuple[TensorDict, np.ndarray]:
         """One episode in every world: ``(episodes [N, T], success [N])``."""

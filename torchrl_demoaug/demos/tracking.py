@@ -46,7 +46,11 @@ class Tracking:
       while the fingers would close with the hand farther than this from where they close
       (0: never waits);
     - ``steer_push``: a push from behind (demos/behind.py) puts the hand behind where the block is
-      now, on its line to the goal, instead of along the planned line (``behind.steered``).
+      now, on its line to the goal, instead of along the planned line (``behind.steered``);
+    - ``path_share``: the recording is played over this share of the episode's steps and its last
+      waypoint held over the rest (1: the paper's, the recording stretched over the whole episode).
+      A demonstration that arrives early shows the block held at its goal for the steps left: a
+      policy cloned from it has steps to spare for an arm slower than this one.
     """
 
     position_gain: float = 10.0
@@ -57,6 +61,7 @@ class Tracking:
     retarget: bool = False
     arrive_tolerance: float = 0.0
     steer_push: bool = False
+    path_share: float = 1.0
 
     def __post_init__(self):
         for f in fields(self):
@@ -71,6 +76,8 @@ class Tracking:
                 raise ValueError(f"tracking.{name} must be > 0, got {getattr(self, name)}")
         if self.gripper_delay < 0:
             raise ValueError(f"tracking.gripper_delay must be >= 0 steps, got {self.gripper_delay}")
+        if not 0 < self.path_share <= 1:
+            raise ValueError(f"tracking.path_share must be in (0, 1], a share of the episode's steps, got {self.path_share}")
         for name in ("clearance", "contact_radius", "arrive_tolerance"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"tracking.{name} must be >= 0 metres, got {getattr(self, name)}")
