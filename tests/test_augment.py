@@ -911,3 +911,31 @@ def test_generate_draws_theta_from_its_range():
         runs.append(generate(sim, demo, 1, sigma_range=(0.3, 0.3), theta_range=theta, seed=0)["action"])
         sim.close()
     assert not torch.equal(*runs)
+
+
+def test_the_hand_lands_from_above_where_the_path_comes_down():
+    # World 0's hand is over its target when the path comes down, world 1's 5 cm beside it: world 1
+    # is held a step back and over the block's top until it is above its target (or MAX_WAIT ran out).
+    from torchrl_demoaug.demos.augment import MAX_WAIT
+    from torchrl_demoaug.demos.behind import OVER_BLOCK
+
+    demo = load_shipped("push_drag")
+    starts, goals = np.array([[[0.1, 0.1, 0.02]]] * 2), np.array([[[-0.1, -0.1, 0.02]]] * 2)
+    follower = DemoFollower(demo, 2, 50, NoiseRanges((0.0, 0.0)), np.random.default_rng(0), Tracking(land_from_above=True))
+    follower.reset(None, starts, goals)
+    descent = int(np.flatnonzero(follower.targets[0, :, 2] < OVER_BLOCK)[0])
+    observation = np.zeros((2, 19))
+    for t in range(descent, descent + MAX_WAIT + 1):
+        observation[0, :3] = follower.targets[0, t, :3]
+        observation[1, :3] = follower.targets[1, descent, :3] + [0.05, 0.0, 0.0]
+        actions = follower.act(observation, np.array([t, t]))
+        np.testing.assert_array_equal(actions[0, :3], 0.0)  # world 0 is where its path is
+        held = descent - 1 if t < descent + MAX_WAIT else t - MAX_WAIT
+        target = follower.targets[1, held].copy()
+        if t < descent + MAX_WAIT:
+            target[2] = max(target[2], OVER_BLOCK)
+        expected = track(target[None], observation[[1]], np.zeros((1, 4)), follower.gains)
+        np.testing.assert_allclose(actions[[1]], expected, err_msg=f"step {t}")
+    assert follower.landed.tolist() == [True, True] and follower.waited.tolist() == [0, MAX_WAIT]
+    follower.reset(None, starts, goals)
+    assert follower.landed.tolist() == [False, False]

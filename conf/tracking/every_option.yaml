@@ -11,3 +11,4 @@ retarget: true           # the path to stack's top block starts from where it li
 arrive_tolerance: 0.005  # the path waits for the hand to come within 5 mm before the fingers close
 steer_push: true         # a push from behind: the hand steered behind where the block is now
 path_share: 1.0          # the recording stretched over the whole episode (the paper's timing)
+land_from_above: false    # true: the hand held high until over where it comes down

@@ -19,7 +19,15 @@ import numpy as np
 import torch
 from tensordict import TensorDict
 
-from torchrl_demoaug.demos.behind import push_schedule, pushed_offsets, pushes_from_behind, steered, turned
+from torchrl_demoaug.demos.behind import (
+    ARRIVED,
+    OVER_BLOCK,
+    push_schedule,
+    pushed_offsets,
+    pushes_from_behind,
+    steered,
+    turned,
+)
 from torchrl_demoaug.demos.buffer import load_demo_buffer, save_demo_buffer
 from torchrl_demoaug.demos.convert import episode_to_demonstration
 from torchrl_demoaug.demos.failures import FailureReport, failure_reasons
@@ -277,6 +285,11 @@ class DemoFollower:
         self._turns = [(int(step), k) for k, step in enumerate(turns) if step > 0]
         steer = tracking.steer_push and pushes_from_behind(demo)
         self._push = push_schedule(demo, _frames_for_steps(demo.n_frames, n_steps, tracking.path_share)) if steer else None
+        # The first step the path comes down below a block's top and a finger's clearance.
+        low = np.flatnonzero(demo.waypoints[_frames_for_steps(demo.n_frames, n_steps, tracking.path_share), 2] < OVER_BLOCK)
+        self._descent = int(low[0]) if tracking.land_from_above and len(low) and not steer else None
+        self.landed = np.zeros(num_worlds, dtype=bool)
+        self._high = np.zeros(num_worlds, dtype=bool)
 
     def reset(self, mask: np.ndarray | None, object_starts: np.ndarray, goals: np.ndarray) -> None:
         """New episodes in the worlds of ``mask`` (all if None); ``object_starts``, ``goals`` ``[N, n_obj, 3]`` of ALL worlds."""
@@ -285,6 +298,7 @@ class DemoFollower:
         self.goals[worlds] = goals[worlds]
         self.targets[worlds] = self._path(worlds)
         self.waited[worlds] = 0
+        self.landed[worlds] = False
         self.noise.reset(mask)
 
     def _path(self, worlds) -> np.ndarray:
@@ -308,14 +322,32 @@ class DemoFollower:
         step = np.clip(np.asarray(steps) - self.waited, 0, self.n_steps - 1)
         if self.tracking.arrive_tolerance > 0:
             step = self._wait_for_arrival(observation, step)
+        if self._descent is not None:
+            step = self._hold_until_over(observation, step)
         if self.tracking.retarget:
             self._retarget(observation, step)
         targets = self.targets[np.arange(len(step)), step]
+        if self._descent is not None:
+            targets = targets.copy()
+            targets[self._high, 2] = np.maximum(targets[self._high, 2], OVER_BLOCK)
         if self._push is not None:
             block = observation[:, block_position(0)][:, :2]
             targets = steered(targets, step, ee_position(observation), block, self.object_starts[:, 0, :2],
                               self.goals[:, 0, :2], self._push, self.tracking.position_gain)
         return track(targets, observation, self.noise.sample(), self.gains)
+
+    def _hold_until_over(self, observation: np.ndarray, step: np.ndarray) -> np.ndarray:
+        """From the path's descent on, until the hand is within ``behind.ARRIVED`` (across the table) of
+        its target, the path is held one step back and the hand kept ``behind.OVER_BLOCK`` high (at most
+        MAX_WAIT steps an episode, then it comes down where it is): it lands from above, not beside
+        the block."""
+        worlds = np.arange(len(step))
+        coming_down = (step >= self._descent) & ~self.landed
+        over = np.linalg.norm(ee_position(observation)[:, :2] - self.targets[worlds, step, :2], axis=-1) <= ARRIVED
+        self._high = coming_down & ~over & (self.waited < MAX_WAIT)
+        self.landed |= coming_down & ~self._high
+        self.waited += self._high
+        return np.where(self._high, np.maximum(step - 1, 0), step)
 
     def _wait_for_arrival(self, observation: np.ndarray, step: np.ndarray) -> np.ndarray:
         """Hold the path one step back where the fingers would start to close before the hand has

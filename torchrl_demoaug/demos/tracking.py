@@ -50,7 +50,9 @@ class Tracking:
     - ``path_share``: the recording is played over this share of the episode's steps and its last
       waypoint held over the rest (1: the paper's, the recording stretched over the whole episode).
       A demonstration that arrives early shows the block held at its goal for the steps left: a
-      policy cloned from it has steps to spare for an arm slower than this one.
+      policy cloned from it has steps to spare for an arm slower than this one;
+    - ``land_from_above``: where the path comes down to the block, the hand is held over the block's
+      top until it is above its target (``augment.DemoFollower._hold_until_over``).
     """
 
     position_gain: float = 10.0
@@ -62,6 +64,7 @@ class Tracking:
     arrive_tolerance: float = 0.0
     steer_push: bool = False
     path_share: float = 1.0
+    land_from_above: bool = False
 
     def __post_init__(self):
         for f in fields(self):
