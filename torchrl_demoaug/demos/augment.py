@@ -284,12 +284,12 @@ class DemoFollower:
         turns = first_step_of_each_block(demo, n_steps, tracking.path_share)
         self._turns = [(int(step), k) for k, step in enumerate(turns) if step > 0]
         steer = tracking.steer_push and pushes_from_behind(demo)
-        self._push = push_schedule(demo, _frames_for_steps(demo.n_frames, n_steps, tracking.path_share)) if steer else None
+        frames = _frames_for_steps(demo.n_frames, n_steps, tracking.path_share)
+        self._push = push_schedule(demo, frames) if steer else None
         # The first step the path comes down below a block's top and a finger's clearance.
-        low = np.flatnonzero(demo.waypoints[_frames_for_steps(demo.n_frames, n_steps, tracking.path_share), 2] < OVER_BLOCK)
+        low = np.flatnonzero(demo.waypoints[frames, 2] < OVER_BLOCK)
         self._descent = int(low[0]) if tracking.land_from_above and len(low) and not steer else None
         self.landed = np.zeros(num_worlds, dtype=bool)
-        self._high = np.zeros(num_worlds, dtype=bool)
 
     def reset(self, mask: np.ndarray | None, object_starts: np.ndarray, goals: np.ndarray) -> None:
         """New episodes in the worlds of ``mask`` (all if None); ``object_starts``, ``goals`` ``[N, n_obj, 3]`` of ALL worlds."""
@@ -323,31 +323,30 @@ class DemoFollower:
         if self.tracking.arrive_tolerance > 0:
             step = self._wait_for_arrival(observation, step)
         if self._descent is not None:
-            step = self._hold_until_over(observation, step)
+            step, high = self._hold_until_over(observation, step)
         if self.tracking.retarget:
             self._retarget(observation, step)
         targets = self.targets[np.arange(len(step)), step]
         if self._descent is not None:
-            targets = targets.copy()
-            targets[self._high, 2] = np.maximum(targets[self._high, 2], OVER_BLOCK)
+            targets[high, 2] = np.maximum(targets[high, 2], OVER_BLOCK)
         if self._push is not None:
             block = observation[:, block_position(0)][:, :2]
             targets = steered(targets, step, ee_position(observation), block, self.object_starts[:, 0, :2],
                               self.goals[:, 0, :2], self._push, self.tracking.position_gain)
         return track(targets, observation, self.noise.sample(), self.gains)
 
-    def _hold_until_over(self, observation: np.ndarray, step: np.ndarray) -> np.ndarray:
+    def _hold_until_over(self, observation: np.ndarray, step: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """From the path's descent on, until the hand is within ``behind.ARRIVED`` (across the table) of
         its target, the path is held one step back and the hand kept ``behind.OVER_BLOCK`` high (at most
         MAX_WAIT steps an episode, then it comes down where it is): it lands from above, not beside
-        the block."""
+        the block. The step of each world, and which are held high."""
         worlds = np.arange(len(step))
         coming_down = (step >= self._descent) & ~self.landed
         over = np.linalg.norm(ee_position(observation)[:, :2] - self.targets[worlds, step, :2], axis=-1) <= ARRIVED
-        self._high = coming_down & ~over & (self.waited < MAX_WAIT)
-        self.landed |= coming_down & ~self._high
-        self.waited += self._high
-        return np.where(self._high, np.maximum(step - 1, 0), step)
+        high = coming_down & ~over & (self.waited < MAX_WAIT)
+        self.landed |= coming_down & ~high
+        self.waited += high
+        return np.where(high, np.maximum(step - 1, 0), step), high
 
     def _wait_for_arrival(self, observation: np.ndarray, step: np.ndarray) -> np.ndarray:
         """Hold the path one step back where the fingers would start to close before the hand has
