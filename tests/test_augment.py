@@ -939,3 +939,28 @@ def test_the_hand_lands_from_above_where_the_path_comes_down():
     assert follower.landed.tolist() == [True, True] and follower.waited.tolist() == [0, MAX_WAIT]
     follower.reset(None, starts, goals)
     assert follower.landed.tolist() == [False, False]
+
+
+def test_open_at_once_opens_the_fingers_fully_and_leaves_closing_to_the_gain():
+    # Three worlds on the same path step: fingers closed under an open path (opened at once), at the
+    # path's width (left to the gain), and wider than the path (closing, left to the gain).
+    from torchrl_demoaug.demos.augment import OPENING
+
+    demo = load_shipped("pick_and_place")
+    starts, goals = np.array([[[0.1, 0.1, 0.02]]] * 3), np.array([[[-0.1, -0.1, 0.1]]] * 3)
+    quiet = NoiseRanges((0.0, 0.0))
+    actions = {}
+    for at_once in (False, True):
+        follower = DemoFollower(demo, 3, 50, quiet, np.random.default_rng(0), Tracking(open_at_once=at_once))
+        follower.reset(None, starts, goals)
+        width = follower.targets[0, 0, 3]
+        assert width > 0.05  # the recording starts open
+        observation = np.zeros((3, 19))
+        observation[:, :3] = follower.targets[:, 0, :3]
+        observation[:, 6] = [0.0, width - OPENING / 2, width + 0.01]
+        actions[at_once] = follower.act(observation, np.zeros(3, dtype=int))
+    by_gain = follower.gains[3] * (width - observation[:, 6])
+    np.testing.assert_allclose(actions[False][:, 3], np.clip(by_gain, -1, 1))
+    assert actions[False][0, 3] < 1.0  # the gain alone does not open closed fingers in one step...
+    np.testing.assert_allclose(actions[True][:, 3], [1.0, by_gain[1], by_gain[2]])  # ...at once it does
+    np.testing.assert_array_equal(actions[True][:, :3], actions[False][:, :3])

@@ -2,6 +2,7 @@
 # no path option on. The paper presets pin it (`override /tracking@demo.tracking: paper`), so
 # their records stay reproducible; on the command line: tracking@demo.tracking=paper.
 position_gain: 10.0
+gripper_gain: 10.0       # eq. 4's gain on the width error (the authors' 0.7 gives no grip in this gripper)
 clearance: 0.0           # stack: > 0 bends the drag of the bottom block around the top one (metres)
 contact_radius: 0.0      # > 0: near a block's start and goal the path moves with the block, not rescaled
 retarget: false          # the path to a later block (stack's top) starts from where it lies at the turn
@@ -9,3 +10,4 @@ arrive_tolerance: 0.0    # > 0: the path waits (up to 5 steps) for the hand to a
 steer_push: false        # a push from behind: the hand steered behind where the block is now
 path_share: 1.0          # < 1: the recording played over that share of the steps, its end held after
 land_from_above: false    # true: the hand held high until over where it comes down
+open_at_once: false      # true: the fingers commanded fully open wherever the path is wider than they are

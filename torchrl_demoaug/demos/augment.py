@@ -35,7 +35,7 @@ from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import AUTHORS_NOISE, NoiseRanges, OUNoise, Rngs
 from torchrl_demoaug.demos.tracking import GRIPPER_DELAY_STEPS, PAPER_TRACKING, Tracking, track
 from torchrl_demoaug.envs.core import Observation, TaskSimulation
-from torchrl_demoaug.envs.layout import block_position, block_tilt, ee_position
+from torchrl_demoaug.envs.layout import block_position, block_tilt, ee_position, gripper_width
 from torchrl_demoaug.robot import ACTION_DIM
 from torchrl_demoaug.tasks import make_task
 
@@ -73,6 +73,9 @@ DETOUR_ENDS = 0.15
 # Most steps an episode's path may be held back for the hand to arrive before the fingers close:
 # the recordings end with 5-10 steps of the placed block at rest to spend.
 MAX_WAIT = 5
+# With ``tracking.open_at_once``, a path this much wider than the fingers (metres) opens them fully;
+# fingers already at the path's width (open, or stopped on a block) are left to the gain.
+OPENING = 0.002
 
 
 # -- eq. 1-3: the path for a new episode ------------------------------------------
@@ -333,7 +336,10 @@ class DemoFollower:
             block = observation[:, block_position(0)][:, :2]
             targets = steered(targets, step, ee_position(observation), block, self.object_starts[:, 0, :2],
                               self.goals[:, 0, :2], self._push, self.tracking.position_gain)
-        return track(targets, observation, self.noise.sample(), self.gains)
+        actions = track(targets, observation, self.noise.sample(), self.gains)
+        if self.tracking.open_at_once:
+            actions[targets[:, 3] > gripper_width(observation) + OPENING, 3] = 1.0
+        return actions
 
     def _hold_until_over(self, observation: np.ndarray, step: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """From the path's descent on, until the hand is within ``behind.ARRIVED`` (across the table) of

@@ -52,7 +52,11 @@ class Tracking:
       A demonstration that arrives early shows the block held at its goal for the steps left: a
       policy cloned from it has steps to spare for an arm slower than this one;
     - ``land_from_above``: where the path comes down to the block, the hand is held over the block's
-      top until it is above its target (``augment.DemoFollower._hold_until_over``).
+      top until it is above its target (``augment.DemoFollower._hold_until_over``);
+    - ``open_at_once``: wherever the path's width is wider than the fingers, the gripper is
+      commanded fully open (action 1) instead of by ``gripper_gain`` on the error. The cloned
+      policy then opens closed fingers in a step or two, as eq. 4's gain on a small error does not
+      (``augment.DemoFollower.act``); closing is left to the gain.
     """
 
     position_gain: float = 10.0
@@ -65,6 +69,7 @@ class Tracking:
     steer_push: bool = False
     path_share: float = 1.0
     land_from_above: bool = False
+    open_at_once: bool = False
 
     def __post_init__(self):
         for f in fields(self):
