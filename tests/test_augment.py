@@ -964,3 +964,26 @@ def test_open_at_once_opens_the_fingers_fully_and_leaves_closing_to_the_gain():
     assert actions[False][0, 3] < 1.0  # the gain alone does not open closed fingers in one step...
     np.testing.assert_allclose(actions[True][:, 3], [1.0, by_gain[1], by_gain[2]])  # ...at once it does
     np.testing.assert_array_equal(actions[True][:, :3], actions[False][:, :3])
+
+
+def test_max_action_clips_the_displacement_and_leaves_the_gripper():
+    demo = load_shipped("push_drag")
+    starts, goals = np.array([[[0.1, 0.1, 0.02]]]), np.array([[[-0.1, -0.1, 0.02]]])
+    quiet = NoiseRanges((0.0, 0.0))
+    actions = {}
+    for limit in (1.0, 0.5):
+        follower = DemoFollower(demo, 1, 50, quiet, np.random.default_rng(0), Tracking(max_action=limit))
+        follower.reset(None, starts, goals)
+        observation = np.zeros((1, 19))
+        observation[0, :3] = follower.targets[0, 0, :3] + [0.2, -0.01, 0.0]  # 20 cm off along x, 1 cm along y
+        observation[0, 6] = 0.05
+        actions[limit] = follower.act(observation, np.zeros(1, dtype=int))[0]
+    assert actions[1.0][0] == -1.0 and actions[0.5][0] == -0.5  # the saturated axis is capped...
+    assert actions[1.0][1] == actions[0.5][1] and abs(actions[0.5][1]) < 0.5  # ...a small command is not
+    assert actions[1.0][3] == actions[0.5][3]  # nor is the gripper
+
+
+@pytest.mark.parametrize("limit", [0.0, -0.5, 1.5])
+def test_max_action_outside_zero_to_one_is_refused(limit):
+    with pytest.raises(ValueError, match="tracking.max_action must be in"):
+        Tracking(max_action=limit)

@@ -11,3 +11,4 @@ steer_push: false        # a push from behind: the hand steered behind where the
 path_share: 1.0          # < 1: the recording played over that share of the steps, its end held after
 land_from_above: false    # true: the hand held high until over where it comes down
 open_at_once: false      # true: the fingers commanded fully open wherever the path is wider than they are
+max_action: 1.0          # < 1: the demos' displacement command clipped to this per axis (slower demos)

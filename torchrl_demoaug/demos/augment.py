@@ -339,6 +339,8 @@ class DemoFollower:
         actions = track(targets, observation, self.noise.sample(), self.gains)
         if self.tracking.open_at_once:
             actions[targets[:, 3] > gripper_width(observation) + OPENING, 3] = 1.0
+        limit = self.tracking.max_action
+        actions[:, :3] = np.clip(actions[:, :3], -limit, limit)
         return actions
 
     def _hold_until_over(self, observation: np.ndarray, step: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

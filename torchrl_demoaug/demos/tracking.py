@@ -56,7 +56,10 @@ class Tracking:
     - ``open_at_once``: wherever the path's width is wider than the fingers, the gripper is
       commanded fully open (action 1) instead of by ``gripper_gain`` on the error. The cloned
       policy then opens closed fingers in a step or two, as eq. 4's gain on a small error does not
-      (``augment.DemoFollower.act``); closing is left to the gain.
+      (``augment.DemoFollower.act``); closing is left to the gain;
+    - ``max_action``: the demos' displacement command is clipped to this per axis (1: eq. 4's clip
+      alone). A slower demonstration hits the block slower, and a policy cloned from it drives an
+      arm that carries on after a full step (panda-gym's) less far past where it meant to stop.
     """
 
     position_gain: float = 10.0
@@ -70,6 +73,7 @@ class Tracking:
     path_share: float = 1.0
     land_from_above: bool = False
     open_at_once: bool = False
+    max_action: float = 1.0
 
     def __post_init__(self):
         for f in fields(self):
@@ -84,6 +88,8 @@ class Tracking:
                 raise ValueError(f"tracking.{name} must be > 0, got {getattr(self, name)}")
         if self.gripper_delay < 0:
             raise ValueError(f"tracking.gripper_delay must be >= 0 steps, got {self.gripper_delay}")
+        if not 0 < self.max_action <= 1:
+            raise ValueError(f"tracking.max_action must be in (0, 1], a share of the full displacement command, got {self.max_action}")
         if not 0 < self.path_share <= 1:
             raise ValueError(f"tracking.path_share must be in (0, 1], a share of the episode's steps, got {self.path_share}")
         for name in ("clearance", "contact_radius", "arrive_tolerance"):
