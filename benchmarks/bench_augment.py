@@ -9,6 +9,7 @@
     python benchmarks/bench_augment.py --path-options --attempts 512 --skip-shares --skip-speed  # what each path option buys
     python benchmarks/bench_augment.py --retries 0 2 --attempts 512 --skip-shares --skip-speed  # retried draws
     python benchmarks/bench_augment.py --recordings my/*.txt --attempts 256 --skip-shares --skip-speed  # your recordings
+    python benchmarks/bench_augment.py --recordings my/*.txt --with-option max_action=0.6 --skip-shares --skip-speed  # and one option more
     python benchmarks/bench_augment.py --handover --demos stack --skip-shares --skip-speed  # pre-play hand-overs
 
 Prints markdown tables for docs/BENCHMARKS.md. Success share = successful
@@ -31,6 +32,7 @@ from functools import partial
 from pathlib import Path
 
 import numpy as np
+import yaml
 from omegaconf import OmegaConf
 
 from torchrl_demoaug.demos.augment import DemoAugmenter, DemoFollower, augmenter_for
@@ -204,13 +206,31 @@ def retried_draws(demos: list[str], attempts: int, num_worlds: int, seed: int, r
     print()
 
 
-def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int, retries: tuple[int, ...] = (0,)) -> None:
+def tracking_option(variant: str) -> dict:
+    """``{"option": value}`` from ``option=value`` (the value read as YAML, as on train.py's command
+    line); an option ``Tracking`` does not have is refused."""
+    name, sep, value = variant.partition("=")
+    if not sep:
+        raise SystemExit(f"--with-option {variant!r}: give option=value, e.g. max_action=0.6")
+    option = {name: yaml.safe_load(value)}
+    try:
+        Tracking.from_config(ALL_PATH_OPTIONS | option)
+    except ValueError as error:
+        raise SystemExit(f"--with-option {variant!r}: {error}") from None
+    return option
+
+
+def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int, retries: tuple[int, ...] = (0,),
+               variants: tuple[str, ...] = ()) -> None:
     """Any VR recordings, imported with the importer's defaults as the first task whose cut they
     pass: the success share with the paper's path, the paper's path with the push steered (pushes
     from behind alone) and every path option, at the paper presets' settings, for each number of
     ``retries`` (with retries, the share of draws kept beside it); a recording no task's cut accepts
-    is listed with the push cut's refusal."""
+    is listed with the push cut's refusal. Each of ``variants`` (``option=value``) is one more
+    column: every path option with that option set."""
     followers = {"paper path": {}, "steered push": {"steer_push": True}, "every path option": ALL_PATH_OPTIONS}
+    for variant in variants:
+        followers[f"every path option, {variant}"] = ALL_PATH_OPTIONS | tracking_option(variant)
     columns = [f"{label}{'' if r == 0 else f', {r} retries (draws kept)'}" for r in retries for label in followers]
     print(f"| recording | task (style) | {' | '.join(columns)} | failed attempts by reason (every option, last retries) |")
     print("|---|---|" + "---|" * len(columns) + "---|")
@@ -331,11 +351,15 @@ def main() -> None:
     parser.add_argument("--skip-retries", action="store_true", help="with --retries: not the shipped demos' table")
     parser.add_argument("--recordings", nargs="+", default=[], metavar="TXT",
                         help="also VR recordings of your own: their success shares with the paper's path and every option")
+    parser.add_argument("--with-option", nargs="+", default=[], metavar="OPTION=VALUE",
+                        help="with --recordings: one more column each, every path option with this tracking option set")
     parser.add_argument("--handover", action="store_true",
                         help="also success when pre-play hands over at --handover-steps to an arm that holds still")
     parser.add_argument("--handover-steps", type=int, nargs="+", default=[40, 60, 70, 80, 90, 100])
     parser.add_argument("--handover-gains", type=float, nargs="+", default=[10.0, 20.0])
     args = parser.parse_args()
+    for variant in args.with_option:
+        tracking_option(variant)  # a bad option fails before any measurement
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs\n")
     if not args.skip_shares:
         default = next(level for level in NOISE_LEVELS if "(default)" in level)
@@ -348,7 +372,8 @@ def main() -> None:
     if args.retries and not args.skip_retries:
         retried_draws(args.demos, args.attempts, args.num_worlds, args.seed, args.retries)
     if args.recordings:
-        recordings(args.recordings, args.attempts, args.num_worlds, args.seed, tuple(args.retries or [0]))
+        recordings(args.recordings, args.attempts, args.num_worlds, args.seed, tuple(args.retries or [0]),
+                   tuple(args.with_option))
     if args.handover:
         handovers(args.demos, args.attempts, args.seed, args.handover_steps, args.handover_gains)
     if not args.skip_speed:
