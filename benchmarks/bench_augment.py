@@ -255,8 +255,10 @@ def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int, retr
                 augmenter = augment_at_paper_settings(demo, options, attempts, num_worlds, seed, retries=r)
                 kept = f" ({augmenter.draws_solved / augmenter.draws:.3f})" if r else ""
                 cells.append(f"{augmenter.success_share:.3f}{kept}")
+                if label == "every path option":
+                    every_option = augmenter  # the reasons column is its, at the last retries
         style = f" ({demo.source['style']})" if demo.source.get("style") else ""
-        print(f"| {name} | {demo.task}{style} | {' | '.join(cells)} | {augmenter.failures.summary() or '-'} |", flush=True)
+        print(f"| {name} | {demo.task}{style} | {' | '.join(cells)} | {every_option.failures.summary() or '-'} |", flush=True)
     print()
 
 
