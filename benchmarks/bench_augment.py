@@ -221,16 +221,16 @@ def tracking_option(variant: str) -> dict:
 
 
 def recordings(paths: list[str], attempts: int, num_worlds: int, seed: int, retries: tuple[int, ...] = (0,),
-               variants: tuple[str, ...] = ()) -> None:
+               variants: dict[str, dict] | None = None) -> None:
     """Any VR recordings, imported with the importer's defaults as the first task whose cut they
     pass: the success share with the paper's path, the paper's path with the push steered (pushes
     from behind alone) and every path option, at the paper presets' settings, for each number of
     ``retries`` (with retries, the share of draws kept beside it); a recording no task's cut accepts
-    is listed with the push cut's refusal. Each of ``variants`` (``option=value``) is one more
-    column: every path option with that option set."""
+    is listed with the push cut's refusal. Each of ``variants`` (``"option=value"`` -> its
+    ``tracking_option``) is one more column: every path option with that option set."""
     followers = {"paper path": {}, "steered push": {"steer_push": True}, "every path option": ALL_PATH_OPTIONS}
-    for variant in variants:
-        followers[f"every path option, {variant}"] = ALL_PATH_OPTIONS | tracking_option(variant)
+    for variant, option in (variants or {}).items():
+        followers[f"every path option, {variant}"] = ALL_PATH_OPTIONS | option
     columns = [f"{label}{'' if r == 0 else f', {r} retries (draws kept)'}" for r in retries for label in followers]
     print(f"| recording | task (style) | {' | '.join(columns)} | failed attempts by reason (every option, last retries) |")
     print("|---|---|" + "---|" * len(columns) + "---|")
@@ -360,8 +360,7 @@ def main() -> None:
     parser.add_argument("--handover-steps", type=int, nargs="+", default=[40, 60, 70, 80, 90, 100])
     parser.add_argument("--handover-gains", type=float, nargs="+", default=[10.0, 20.0])
     args = parser.parse_args()
-    for variant in args.with_option:
-        tracking_option(variant)  # a bad option fails before any measurement
+    variants = {variant: tracking_option(variant) for variant in args.with_option}  # a bad one fails before any measurement
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs\n")
     if not args.skip_shares:
         default = next(level for level in NOISE_LEVELS if "(default)" in level)
@@ -375,7 +374,7 @@ def main() -> None:
         retried_draws(args.demos, args.attempts, args.num_worlds, args.seed, args.retries)
     if args.recordings:
         recordings(args.recordings, args.attempts, args.num_worlds, args.seed, tuple(args.retries or [0]),
-                   tuple(args.with_option))
+                   variants)
     if args.handover:
         handovers(args.demos, args.attempts, args.seed, args.handover_steps, args.handover_gains)
     if not args.skip_speed:
