@@ -987,3 +987,89 @@ def test_max_action_clips_the_displacement_and_leaves_the_gripper():
 def test_max_action_outside_zero_to_one_is_refused(limit):
     with pytest.raises(ValueError, match="tracking.max_action must be in"):
         Tracking(max_action=limit)
+
+
+def test_a_drag_is_told_from_a_pick_up_and_a_push_from_behind_and_steered_from_its_contact():
+    from pathlib import Path
+
+    from torchrl_demoaug.demos.augment import _frames_for_steps
+    from torchrl_demoaug.demos.drag import drag_steps, drags
+    from torchrl_demoaug.demos.oculus import import_oculus
+
+    behind = import_oculus(Path(__file__).parent / "data" / "oculus_unseen" / "test73.txt", "push")
+    assert drags(load_shipped("push_drag"))
+    assert not drags(load_shipped("push_pickup")) and not drags(behind) and not drags(load_shipped("pick_and_place"))
+    drag = load_shipped("push_drag")
+    frames = _frames_for_steps(drag.n_frames, 50)
+    dragging = drag_steps(drag, frames)
+    first = int(np.flatnonzero(dragging)[0])
+    assert 0 < first < 25 and dragging[first:].all() and not dragging[:first].any()
+    # The contact frame is the hand's lowest over the block's start (within CONTACT_BAND).
+    hand = drag.waypoints[frames[first], :3]
+    assert np.linalg.norm(hand[:2] - drag.object_starts[0, :2]) <= 0.03
+    assert hand[2] <= drag.waypoints[:, 2].min() + 0.005
+
+
+def test_the_steered_drag_leads_the_fingers_on_the_block_and_sets_fingers_that_slid_off_on_it_again():
+    from torchrl_demoaug.demos.behind import OVER_BLOCK, SETTLE_RADIUS
+    from torchrl_demoaug.demos.drag import DRAG_ACTION, REST_ON_TOP, steered_drag
+
+    block = np.array([[0.0, 0.0, 0.02]] * 5)
+    goals = np.array([[0.2, 0.0], [0.2, 0.0], [0.2, 0.0], [0.02, 0.0], [0.2, 0.0]])
+    hand = np.array([[0.005, 0.0, 0.047],   # on the block's top: led towards the goal
+                     [0.0, 0.05, 0.03],     # slid off and low beside it: up first, where it is
+                     [0.0, 0.05, 0.08],     # off it and high: across, over its centre
+                     [0.005, 0.0, 0.047],   # the block within SETTLE_RADIUS of its goal: held
+                     [0.005, 0.0, 0.047]])  # not dragging yet: the path's target kept
+    targets = np.full((5, 4), 0.5)
+    dragging = np.array([True, True, True, True, False])
+    out = steered_drag(targets, dragging, hand, block, goals, position_gain=20.0)
+    np.testing.assert_allclose(out[0, :3], [DRAG_ACTION / 20.0, 0.0, 0.04 + REST_ON_TOP])
+    np.testing.assert_allclose(out[1, :3], [0.0, 0.05, OVER_BLOCK])
+    np.testing.assert_allclose(out[2, :3], [0.0, 0.0, OVER_BLOCK])
+    assert np.linalg.norm(goals[3] - block[3, :2]) < SETTLE_RADIUS
+    np.testing.assert_allclose(out[3, :3], hand[3])
+    np.testing.assert_array_equal(out[4], targets[4])
+    np.testing.assert_array_equal(out[:, 3], targets[:, 3])  # the fingers are the path's
+    # The lead asks for the same command at any gain; a taller block's top is its centre's height twice.
+    tall = block.copy()
+    tall[:, 2] = 0.023
+    hand_tall = hand.copy()
+    hand_tall[0, 2] = 0.053
+    out10 = steered_drag(targets, dragging, hand_tall, tall, goals, position_gain=10.0)
+    np.testing.assert_allclose(out10[0, :3], [DRAG_ACTION / 10.0, 0.0, 0.046 + REST_ON_TOP])
+
+
+def test_steering_a_drag_keeps_more_attempts_of_a_two_stroke_drag_and_leaves_other_demos_alone():
+    """test54 lifts the hand between two strokes, the second over the block: at the paper presets'
+    settings with every other path option, one batch of 64 worlds each way, steering keeps at least
+    0.1 more (0.73 -> 0.9 over 512, docs/BENCHMARKS.md). A pick-up gets the same actions either way."""
+    import dataclasses
+    from pathlib import Path
+
+    from omegaconf import OmegaConf
+
+    from torchrl_demoaug.demos.noise import AUTHORS_NOISE
+    from torchrl_demoaug.demos.oculus import import_oculus
+
+    root = Path(__file__).parents[1]
+    every = Tracking(**OmegaConf.to_container(OmegaConf.load(root / "conf" / "tracking" / "every_option.yaml")))
+    assert every.steer_drag
+    demo = import_oculus(root / "tests" / "data" / "oculus_unseen" / "test54.txt", "push")
+    shares = []
+    for steer in (False, True):
+        sim = TaskSimulation(make_task("push", redraw_solved_starts=True), num_worlds=64, seed=0, gripper_action_scale=0.3)
+        augmenter = DemoAugmenter(sim, demo, AUTHORS_NOISE, seed=0, tracking=dataclasses.replace(every, steer_drag=steer))
+        shares.append(augmenter.run_batch()[1].mean())
+        sim.close()
+    assert shares[1] >= shares[0] + 0.1, shares
+
+    pickup = load_shipped("push_pickup")
+    starts, goals = task_draws("push", 3)
+    observation = np.random.default_rng(0).normal(size=(3, 19))
+    actions = []
+    for steer in (False, True):
+        follower = DemoFollower(pickup, 3, 50, NoiseRanges((0.0, 0.0)), np.random.default_rng(0), Tracking(steer_drag=steer))
+        follower.reset(None, starts, goals)
+        actions.append(follower.act(observation, np.array([5, 20, 40])))
+    np.testing.assert_array_equal(actions[0], actions[1])

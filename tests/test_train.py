@@ -171,7 +171,9 @@ def test_every_preset_composes_and_passes_validation(preset):
 
 # Where each path option acts (docs/DEMOS.md, "Path options"): elsewhere a record's value cannot
 # have changed its buffer, and records made before an option existed do not list it.
-OPTION_TASKS = {"clearance": {"stack"}, "retarget": {"stack"}, "steer_push": {"push"}}
+OPTION_TASKS = {"clearance": {"stack"}, "retarget": {"stack"}, "steer_push": {"push"}, "steer_drag": {"push"}}
+# ... and the recordings (demos/drag.py: a drag's fingers never open; the pick-up's do).
+OPTION_DEMOS = {"steer_drag": {"push_drag"}}
 
 
 def _train_overrides(command: str) -> list[str]:
@@ -219,7 +221,8 @@ def test_every_record_is_rebuilt_by_its_command_on_the_same_path():
                 now = OmegaConf.to_container(cfg[node].tracking)
                 compared += 1
                 differs += [(provenance.parent.relative_to(ROOT), node, key, ran[key], now[key]) for key in paper
-                            if now[key] != ran[key] and saved.env.task in OPTION_TASKS.get(key, {saved.env.task})]
+                            if now[key] != ran[key] and saved.env.task in OPTION_TASKS.get(key, {saved.env.task})
+                            and saved.demo.get("name") in OPTION_DEMOS.get(key, {saved.demo.get("name")})]
     assert compared > 100 and differs == []
 
 
@@ -238,7 +241,7 @@ def test_the_default_follower_is_every_path_option_and_the_paper_presets_keep_th
         # A preset's pinned follower still composes with its demo or pre-play turned off.
         validate(compose("train", overrides=["+exp=stack_human_preplay", "demo=none", "preplay=none"]))
     every = Tracking(position_gain=20.0, clearance=0.07, retarget=True, contact_radius=0.03, arrive_tolerance=0.005,
-                     steer_push=True)
+                     steer_push=True, steer_drag=True)
     assert Tracking.from_config(default.demo.tracking) == every == Tracking.from_config(default.preplay.tracking)
     for cfg in papers.values():
         assert Tracking.from_config(cfg.demo.tracking) == PAPER_TRACKING

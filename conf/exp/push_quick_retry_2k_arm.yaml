@@ -10,6 +10,8 @@ defaults:
 demo:
   name: push_drag
   randomized: true  # the demos made under the same draws
+  tracking:
+    steer_drag: false  # the open-loop drag its records (and its variants') were made with
 env:
   randomization:
     action_gain_scale: [0.7, 1.3]

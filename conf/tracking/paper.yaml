@@ -8,6 +8,7 @@ contact_radius: 0.0      # > 0: near a block's start and goal the path moves wit
 retarget: false          # the path to a later block (stack's top) starts from where it lies at the turn
 arrive_tolerance: 0.0    # > 0: the path waits (up to 5 steps) for the hand to arrive before the fingers close
 steer_push: false        # a push from behind: the hand steered behind where the block is now
+steer_drag: false        # a drag: the fingertips steered onto where the block is now
 path_share: 1.0          # < 1: the recording played over that share of the steps, its end held after
 land_from_above: false    # true: the hand held high until over where it comes down
 open_at_once: false      # true: the fingers commanded fully open wherever the path is wider than they are

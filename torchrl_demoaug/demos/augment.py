@@ -30,6 +30,7 @@ from torchrl_demoaug.demos.behind import (
 )
 from torchrl_demoaug.demos.buffer import load_demo_buffer, save_demo_buffer
 from torchrl_demoaug.demos.convert import episode_to_demonstration
+from torchrl_demoaug.demos.drag import drag_steps, drags, steered_drag
 from torchrl_demoaug.demos.failures import FailureReport, failure_reasons
 from torchrl_demoaug.demos.format import Demonstration
 from torchrl_demoaug.demos.noise import AUTHORS_NOISE, NoiseRanges, OUNoise, Rngs
@@ -261,7 +262,7 @@ class DemoFollower:
     nudge it (docs/DEMOS.md, "Tracking").
 
     ``steer_push``: a push from behind is closed on where the hand and the block are at each step
-    (``behind.steered``), not only on the hand.
+    (``behind.steered``), not only on the hand; ``steer_drag`` the same for a drag (``drag.steered_drag``).
     """
 
     def __init__(
@@ -289,6 +290,7 @@ class DemoFollower:
         steer = tracking.steer_push and pushes_from_behind(demo)
         frames = _frames_for_steps(demo.n_frames, n_steps, tracking.path_share)
         self._push = push_schedule(demo, frames) if steer else None
+        self._dragging = drag_steps(demo, frames) if tracking.steer_drag and drags(demo) else None
         # The first step the path comes down below a block's top and a finger's clearance.
         low = np.flatnonzero(demo.waypoints[frames, 2] < OVER_BLOCK)
         self._descent = int(low[0]) if tracking.land_from_above and len(low) and not steer else None
@@ -336,6 +338,9 @@ class DemoFollower:
             block = observation[:, block_position(0)][:, :2]
             targets = steered(targets, step, ee_position(observation), block, self.object_starts[:, 0, :2],
                               self.goals[:, 0, :2], self._push, self.tracking.position_gain)
+        if self._dragging is not None:
+            targets = steered_drag(targets, self._dragging[step], ee_position(observation),
+                                   observation[:, block_position(0)], self.goals[:, 0, :2], self.tracking.position_gain)
         actions = track(targets, observation, self.noise.sample(), self.gains)
         if self.tracking.open_at_once:
             actions[targets[:, 3] > gripper_width(observation) + OPENING, 3] = 1.0

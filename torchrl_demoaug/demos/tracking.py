@@ -47,6 +47,9 @@ class Tracking:
       (0: never waits);
     - ``steer_push``: a push from behind (demos/behind.py) puts the hand behind where the block is
       now, on its line to the goal, instead of along the planned line (``behind.steered``);
+    - ``steer_drag``: a drag (demos/drag.py) puts the hand on the block where it is now, led ahead
+      of it on its line to the goal as far as it lags its planned progress, instead of along the
+      planned path from the contact on (``drag.steered_drag``);
     - ``path_share``: the recording is played over this share of the episode's steps and its last
       waypoint held over the rest (1: the paper's, the recording stretched over the whole episode).
       A demonstration that arrives early shows the block held at its goal for the steps left: a
@@ -70,6 +73,7 @@ class Tracking:
     retarget: bool = False
     arrive_tolerance: float = 0.0
     steer_push: bool = False
+    steer_drag: bool = False
     path_share: float = 1.0
     land_from_above: bool = False
     open_at_once: bool = False
