@@ -128,15 +128,17 @@ def tracking_variants(demos: list[str], attempts: int, num_worlds: int, seed: in
     print()
 
 
-# The path options of demos/tracking.py, each row adding one to the row above (stack's two only
-# on stack, where the other demos have no later block and no drag past another block).
+# The path options of demos/tracking.py, each row adding one to the row above; the last field names
+# the one shipped demo an option acts on (None: all): stack's two on stack, where the other demos
+# have no later block and no drag past another block; the steered drag on the drag.
 PATH_OPTIONS = (
-    ("paper (position gain 10)", {}, False),
-    ("position gain 20", {"position_gain": 20.0}, False),
-    ("+ clearance 0.07", {"clearance": 0.07}, True),
-    ("+ retarget", {"retarget": True}, True),
-    ("+ contact radius 0.03", {"contact_radius": 0.03}, False),
-    ("+ arrive tolerance 0.005", {"arrive_tolerance": 0.005}, False),
+    ("paper (position gain 10)", {}, None),
+    ("position gain 20", {"position_gain": 20.0}, None),
+    ("+ clearance 0.07", {"clearance": 0.07}, "stack"),
+    ("+ retarget", {"retarget": True}, "stack"),
+    ("+ contact radius 0.03", {"contact_radius": 0.03}, None),
+    ("+ arrive tolerance 0.005", {"arrive_tolerance": 0.005}, None),
+    ("+ steered drag", {"steer_drag": True}, "push_drag"),
 )
 # Every path option: the default follower (conf/tracking/every_option.yaml), the rows above and the
 # steered push, which acts on pushes from behind alone (none of the shipped demos).
@@ -164,8 +166,8 @@ def path_options(demos: list[str], attempts: int, num_worlds: int, seed: int) ->
     for name in demos:
         demo = load_shipped(name)
         options: dict = {}
-        for label, added, stack_only in PATH_OPTIONS:
-            if stack_only and demo.task != "stack":
+        for label, added, only_on in PATH_OPTIONS:
+            if only_on not in (None, name):
                 continue
             options |= added
             in_way, won = [], []
