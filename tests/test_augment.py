@@ -1038,6 +1038,15 @@ def test_the_steered_drag_leads_the_fingers_on_the_block_and_sets_fingers_that_s
     hand_tall[0, 2] = 0.053
     out10 = steered_drag(targets, dragging, hand_tall, tall, goals, position_gain=10.0)
     np.testing.assert_allclose(out10[0, :3], [DRAG_ACTION / 10.0, 0.0, 0.046 + REST_ON_TOP])
+    pressed = steered_drag(targets, dragging, hand, block, goals, position_gain=20.0, height=-0.005)
+    np.testing.assert_allclose(pressed[0, :3], [DRAG_ACTION / 20.0, 0.0, 0.035])
+    np.testing.assert_allclose(pressed[1:], out[1:])  # only the fingertips on the block press
+
+
+@pytest.mark.parametrize("height", [0.021, -0.03, float("nan")])
+def test_a_drag_height_beyond_half_the_blocks_height_is_refused(height):
+    with pytest.raises(ValueError, match="tracking.drag_height must be within 0.02 m of the block's top"):
+        Tracking(drag_height=height)
 
 
 def test_steering_a_drag_keeps_more_attempts_of_a_two_stroke_drag_and_leaves_other_demos_alone():

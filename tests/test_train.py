@@ -171,9 +171,10 @@ def test_every_preset_composes_and_passes_validation(preset):
 
 # Where each path option acts (docs/DEMOS.md, "Path options"): elsewhere a record's value cannot
 # have changed its buffer, and records made before an option existed do not list it.
-OPTION_TASKS = {"clearance": {"stack"}, "retarget": {"stack"}, "steer_push": {"push"}, "steer_drag": {"push"}}
+OPTION_TASKS = {"clearance": {"stack"}, "retarget": {"stack"}, "steer_push": {"push"}, "steer_drag": {"push"},
+                "drag_height": {"push"}}
 # ... and the recordings (demos/drag.py: a drag's fingers never open; the pick-up's do).
-OPTION_DEMOS = {"steer_drag": {"push_drag"}}
+OPTION_DEMOS = {"steer_drag": {"push_drag"}, "drag_height": {"push_drag"}}
 
 
 def _train_overrides(command: str) -> list[str]:

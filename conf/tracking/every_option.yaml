@@ -12,6 +12,7 @@ retarget: true           # the path to stack's top block starts from where it li
 arrive_tolerance: 0.005  # the path waits for the hand to come within 5 mm before the fingers close
 steer_push: true         # a push from behind: the hand steered behind where the block is now
 steer_drag: true         # a drag: the fingertips set on the block where it is now and led on to the goal
+drag_height: 0.004       # the steered drag's fingertip target over the block's top (m; < 0: pressed in)
 path_share: 1.0          # the recording stretched over the whole episode (the paper's timing)
 land_from_above: false    # true: the hand held high until over where it comes down
 open_at_once: false      # true: the fingers commanded fully open wherever the path is wider than they are

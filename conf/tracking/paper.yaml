@@ -9,6 +9,7 @@ retarget: false          # the path to a later block (stack's top) starts from w
 arrive_tolerance: 0.0    # > 0: the path waits (up to 5 steps) for the hand to arrive before the fingers close
 steer_push: false        # a push from behind: the hand steered behind where the block is now
 steer_drag: false        # a drag: the fingertips steered onto where the block is now
+drag_height: 0.004       # the steered drag's fingertip target over the block's top (m; < 0: pressed in)
 path_share: 1.0          # < 1: the recording played over that share of the steps, its end held after
 land_from_above: false    # true: the hand held high until over where it comes down
 open_at_once: false      # true: the fingers commanded fully open wherever the path is wider than they are

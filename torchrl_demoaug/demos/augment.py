@@ -340,7 +340,8 @@ class DemoFollower:
                               self.goals[:, 0, :2], self._push, self.tracking.position_gain)
         if self._dragging is not None:
             targets = steered_drag(targets, self._dragging[step], ee_position(observation),
-                                   observation[:, block_position(0)], self.goals[:, 0, :2], self.tracking.position_gain)
+                                   observation[:, block_position(0)], self.goals[:, 0, :2], self.tracking.position_gain,
+                                   self.tracking.drag_height)
         actions = track(targets, observation, self.noise.sample(), self.gains)
         if self.tracking.open_at_once:
             actions[targets[:, 3] > gripper_width(observation) + OPENING, 3] = 1.0

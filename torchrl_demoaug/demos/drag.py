@@ -30,10 +30,12 @@ CONTACT_BAND = 0.005
 # keeps 0.88-0.93 of the three drags' attempts (0.05-0.06 m at gain 10, measured over 128 attempts
 # each); less and the OU noise (sigma up to 0.3) drowns it, so that long drags run out of steps.
 DRAG_ACTION = 0.6
-# The fingertips' target over the block's top (m). The hand reads 7 mm over the top when its
-# fingertips rest on it; a target at the recorded depth (1 cm into the block) pressed it onto the
-# table so hard that neither moved along x.
+# The fingertips' target over the block's top (m), ``tracking.drag_height``'s default. The hand reads
+# 7 mm over the top when its fingertips rest on it; a target at the recorded depth (1 cm into the
+# block) pressed it onto the table so hard that neither moved along x.
 REST_ON_TOP = 0.004
+# The most ``drag_height`` may be from the top (m): half the block's height either way.
+MAX_DRAG_HEIGHT = 0.02
 # The fingers are on the block while the hand is within this of its centre (m, in x, y): half the
 # block's width; farther, they are on its edge or off it and are set on it again.
 ON_BLOCK = 0.02
@@ -58,13 +60,13 @@ def drag_steps(demo: Demonstration, frames: np.ndarray) -> np.ndarray:
 
 
 def steered_drag(targets: np.ndarray, dragging: np.ndarray, hand: np.ndarray, block: np.ndarray,
-                 goals: np.ndarray, position_gain: float) -> np.ndarray:
+                 goals: np.ndarray, position_gain: float, height: float = REST_ON_TOP) -> np.ndarray:
     """``targets [N, 4]``, those of the worlds ``dragging [N]`` closed on ``hand [N, 3]`` and
     ``block [N, 3]`` (where they are now), the block dragged to ``goals [N, 2]``:
 
     - with the fingers on the block (within ``ON_BLOCK`` of its centre) and down on its top, the
       hand is led ahead of the block on its line to the goal by ``DRAG_ACTION / position_gain``, at
-      ``REST_ON_TOP`` over the block's top (twice its centre's height);
+      ``height`` over the block's top (twice its centre's height; below it, pressing in);
     - coming down on it, the hand goes to its centre;
     - with the fingers off the block, the hand goes over the block's centre at ``OVER_BLOCK`` and
       comes down only once there (rising first where it is low beside it);
@@ -79,7 +81,7 @@ def steered_drag(targets: np.ndarray, dragging: np.ndarray, hand: np.ndarray, bl
     leading = on_block & (hand[:, 2] < top + DOWN)
     lead = np.where(leading, DRAG_ACTION / position_gain, 0.0)[:, None]
     out[dragging, :2] = (block[:, :2] + direction * lead)[dragging]
-    out[dragging, 2] = (top + REST_ON_TOP)[dragging]
+    out[dragging, 2] = (top + height)[dragging]
     placing = dragging & ~on_block
     out[placing, 2] = OVER_BLOCK
     rising = placing & (hand[:, 2] < OVER_BLOCK - DOWN)  # beside the block: up first, then across

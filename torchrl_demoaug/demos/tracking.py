@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
+from torchrl_demoaug.demos.drag import MAX_DRAG_HEIGHT, REST_ON_TOP
 from torchrl_demoaug.envs.layout import ee_position_and_width
 
 # The P-controlled arm reaches a target a few steps after it is set while the
@@ -50,6 +51,9 @@ class Tracking:
     - ``steer_drag``: a drag (demos/drag.py) puts the hand on the block where it is now, led ahead
       of it on its line to the goal as far as it lags its planned progress, instead of along the
       planned path from the contact on (``drag.steered_drag``);
+    - ``drag_height`` (m): the steered drag's fingertip target over the block's top (negative:
+      pressed into it). Lighter keeps more attempts here; pressed in, the demos ask for the
+      downward push an arm needs where the fingers slide over a lightly touched block (panda-gym's);
     - ``path_share``: the recording is played over this share of the episode's steps and its last
       waypoint held over the rest (1: the paper's, the recording stretched over the whole episode).
       A demonstration that arrives early shows the block held at its goal for the steps left: a
@@ -74,6 +78,7 @@ class Tracking:
     arrive_tolerance: float = 0.0
     steer_push: bool = False
     steer_drag: bool = False
+    drag_height: float = REST_ON_TOP
     path_share: float = 1.0
     land_from_above: bool = False
     open_at_once: bool = False
@@ -96,6 +101,9 @@ class Tracking:
             raise ValueError(f"tracking.max_action must be in (0, 1], a share of the full displacement command, got {self.max_action}")
         if not 0 < self.path_share <= 1:
             raise ValueError(f"tracking.path_share must be in (0, 1], a share of the episode's steps, got {self.path_share}")
+        if not abs(self.drag_height) <= MAX_DRAG_HEIGHT:
+            raise ValueError(f"tracking.drag_height must be within {MAX_DRAG_HEIGHT} m of the block's top "
+                             f"(half the block's height), got {self.drag_height}")
         for name in ("clearance", "contact_radius", "arrive_tolerance"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"tracking.{name} must be >= 0 metres, got {getattr(self, name)}")
