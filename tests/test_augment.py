@@ -682,6 +682,34 @@ def test_the_steered_push_puts_the_hand_behind_where_the_block_is_now():
                                [0.05, 0.0, behind.OVER_BLOCK, 0.0])
     stiffer = steered(targets, step, hand, block, starts, goals, schedule, position_gain=20.0)
     np.testing.assert_allclose(stiffer[0, 0], behind.MAX_PRESS / 2 - 0.04)  # the same action at twice the gain
+    open_hand = targets.copy()
+    open_hand[:, 3] = 0.08  # a push recorded with the fingers open is steered with them closed
+    np.testing.assert_array_equal(steered(open_hand, step, hand, block, starts, goals, schedule)[:, 3], 0.0)
+
+
+def test_an_open_hand_push_from_behind_is_steered_closed_and_keeps_as_many_attempts():
+    """test73 with its fingers open throughout (tests/data/open_hand/): imported as a push from
+    behind, and at the paper presets' settings with every path option one batch of 64 worlds keeps
+    at least 0.75, within 0.1 of the closed-hand original (0.09 before its fingers were closed)."""
+    from pathlib import Path
+
+    from omegaconf import OmegaConf
+
+    from torchrl_demoaug.demos.behind import pushes_from_behind
+    from torchrl_demoaug.demos.noise import AUTHORS_NOISE
+    from torchrl_demoaug.demos.oculus import import_oculus
+
+    root = Path(__file__).parents[1]
+    every = Tracking(**OmegaConf.to_container(OmegaConf.load(root / "conf" / "tracking" / "every_option.yaml")))
+    shares = {}
+    for name, path in (("open", root / "tests/data/open_hand/test73_open_hand.txt"),
+                       ("closed", root / "tests/data/oculus_unseen/test73.txt")):
+        demo = import_oculus(path, "push")
+        assert pushes_from_behind(demo)
+        sim = TaskSimulation(make_task("push", redraw_solved_starts=True), num_worlds=64, seed=0, gripper_action_scale=0.3)
+        shares[name] = DemoAugmenter(sim, demo, AUTHORS_NOISE, seed=0, tracking=every).run_batch()[1].mean()
+        sim.close()
+    assert shares["open"] >= 0.75 and abs(shares["open"] - shares["closed"]) <= 0.1, shares
 
 
 def test_a_push_recorded_low_is_steered_at_the_blocks_centre_height():

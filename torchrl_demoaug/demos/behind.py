@@ -47,6 +47,11 @@ MISALIGNED = np.pi / 6
 ARRIVED = 0.015
 # ... and until then is held this high (m): a block's top (0.04) and a finger's clearance.
 OVER_BLOCK = 0.065
+# The fingers' width target while steered: closed. A push recorded with the fingers open leaves the
+# block (4 cm) room between fingers 8 cm apart: an open-hand copy
+# of test73 kept 0.09 of 128 attempts with its recorded width and 0.88 with the fingers closed, as
+# many as test73 itself (scripts/import_recording.py, 128 attempts).
+PUSH_WIDTH = 0.0
 # The hand presses only once it is down (within this of the push's height, m); coming down or
 # going round, it keeps this much farther (m) from the block than it pushes from, so as not to
 # land on its edge.
@@ -114,7 +119,8 @@ def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.n
     - pushing, the hand is put behind the block on its line to the goal at the push's height,
       pressed in by as far as the block lags its planned place on the line (at most ``MAX_PRESS``),
       times ``PRESS_GAIN / position_gain``;
-    - once the block is within ``SETTLE_RADIUS`` of its goal, the hand holds where it is.
+    - once the block is within ``SETTLE_RADIUS`` of its goal, the hand holds where it is;
+    - throughout, the fingers are closed, whatever the recording's width.
     """
     out = targets.copy()
     to_goal = goals - block
@@ -133,6 +139,7 @@ def steered(targets: np.ndarray, step: np.ndarray, hand: np.ndarray, block: np.n
     out[pushing, 2] = schedule.height
     settled = pushing & (remaining < SETTLE_RADIUS)
     out[settled, :3] = hand[settled]
+    out[:, 3] = PUSH_WIDTH
     placing = (~pushing | ~aligned) & ~settled
     away = np.linalg.norm(out[:, :2] - hand[:, :2], axis=-1) > ARRIVED
     lift = placing & away
