@@ -48,9 +48,9 @@ ARRIVED = 0.015
 # ... and until then is held this high (m): a block's top (0.04) and a finger's clearance.
 OVER_BLOCK = 0.065
 # The fingers' width target while steered: closed. A push recorded with the fingers open leaves the
-# block (4 cm) room between fingers 8 cm apart: an open-hand copy
-# of test73 kept 0.09 of 128 attempts with its recorded width and 0.88 with the fingers closed, as
-# many as test73 itself (scripts/import_recording.py, 128 attempts).
+# block (4 cm) room between fingers 8 cm apart: steered with its recorded width, an open-hand copy of
+# test73 (tests/data/open_hand/) kept 11 of 128 attempts, closed 0.887 of 512, as many as test73
+# (docs/DEMOS.md, "Path options").
 PUSH_WIDTH = 0.0
 # The hand presses only once it is down (within this of the push's height, m); coming down or
 # going round, it keeps this much farther (m) from the block than it pushes from, so as not to
