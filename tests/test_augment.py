@@ -690,13 +690,12 @@ def test_the_steered_push_puts_the_hand_behind_where_the_block_is_now():
 def test_an_open_hand_push_from_behind_is_steered_closed_and_keeps_as_many_attempts():
     """test73 with its fingers open throughout (tests/data/open_hand/): imported as a push from
     behind, and at the paper presets' settings with every path option one batch of 64 worlds keeps
-    at least 0.75, within 0.1 of the closed-hand original (0.09 before its fingers were closed)."""
+    at least 0.75, within 0.1 of the closed-hand original (11 of 128 before its fingers were closed)."""
     from pathlib import Path
 
     from omegaconf import OmegaConf
 
     from torchrl_demoaug.demos.behind import pushes_from_behind
-    from torchrl_demoaug.demos.noise import AUTHORS_NOISE
     from torchrl_demoaug.demos.oculus import import_oculus
 
     root = Path(__file__).parents[1]
@@ -706,9 +705,7 @@ def test_an_open_hand_push_from_behind_is_steered_closed_and_keeps_as_many_attem
                        ("closed", root / "tests/data/oculus_unseen/test73.txt")):
         demo = import_oculus(path, "push")
         assert pushes_from_behind(demo)
-        sim = TaskSimulation(make_task("push", redraw_solved_starts=True), num_worlds=64, seed=0, gripper_action_scale=0.3)
-        shares[name] = DemoAugmenter(sim, demo, AUTHORS_NOISE, seed=0, tracking=every).run_batch()[1].mean()
-        sim.close()
+        shares[name] = batch_share(demo, every)
     assert shares["open"] >= 0.75 and abs(shares["open"] - shares["closed"]) <= 0.1, shares
 
 
@@ -732,34 +729,42 @@ def test_a_push_recorded_low_is_steered_at_the_blocks_centre_height():
     assert heights["test77"][0] >= MIN_PUSH_HEIGHT and heights["test77"][1] == heights["test77"][0], heights
 
 
+def batch_share(demo, tracking) -> float:
+    """The share of one batch of 64 augmentation attempts at the paper presets' settings (gripper scale
+    0.3, redrawn solved starts, the authors' noise) that succeed."""
+    from torchrl_demoaug.demos.noise import AUTHORS_NOISE
+
+    sim = TaskSimulation(make_task(demo.task, redraw_solved_starts=True), num_worlds=64, seed=0, gripper_action_scale=0.3)
+    try:
+        return float(DemoAugmenter(sim, demo, AUTHORS_NOISE, seed=0, tracking=tracking).run_batch()[1].mean())
+    finally:
+        sim.close()
+
+
+def assert_option_leaves_alone(demo, option: str) -> None:
+    """Three noiseless worlds of ``demo`` get the same actions with the tracking ``option`` on as off."""
+    starts, goals = task_draws(demo.task, 3)
+    observation = np.random.default_rng(0).normal(size=(3, 19))
+    actions = []
+    for on in (False, True):
+        follower = DemoFollower(demo, 3, 50, NoiseRanges((0.0, 0.0)), np.random.default_rng(0), Tracking(**{option: on}))
+        follower.reset(None, starts, goals)
+        actions.append(follower.act(observation, np.array([5, 20, 40])))
+    np.testing.assert_array_equal(actions[0], actions[1])
+
+
 def test_steering_a_push_from_behind_keeps_more_attempts_and_leaves_other_demos_alone():
     """test73 at the paper presets' settings, one batch of 64 worlds each way: the steered push keeps
     at least 0.2 more of them (0.19 -> 0.72 over 512, docs/BENCHMARKS.md). A drag (no push segments)
     gets the same actions with the option on as off."""
     from pathlib import Path
 
-    from torchrl_demoaug.demos.noise import AUTHORS_NOISE
     from torchrl_demoaug.demos.oculus import import_oculus
-    from torchrl_demoaug.demos.tracking import Tracking
 
     demo = import_oculus(Path(__file__).parent / "data" / "oculus_unseen" / "test73.txt", "push")
-    shares = []
-    for steer in (False, True):
-        sim = TaskSimulation(make_task("push", redraw_solved_starts=True), num_worlds=64, seed=0, gripper_action_scale=0.3)
-        augmenter = DemoAugmenter(sim, demo, AUTHORS_NOISE, seed=0, tracking=Tracking(steer_push=steer))
-        shares.append(augmenter.run_batch()[1].mean())
-        sim.close()
+    shares = [batch_share(demo, Tracking(steer_push=steer)) for steer in (False, True)]
     assert shares[1] >= shares[0] + 0.2, shares
-
-    drag = load_shipped("push_drag")
-    starts, goals = task_draws("push", 3)
-    observation = np.random.default_rng(0).normal(size=(3, 19))
-    actions = []
-    for steer in (False, True):
-        follower = DemoFollower(drag, 3, 50, NoiseRanges((0.0, 0.0)), np.random.default_rng(0), Tracking(steer_push=steer))
-        follower.reset(None, starts, goals)
-        actions.append(follower.act(observation, np.array([5, 20, 40])))
-    np.testing.assert_array_equal(actions[0], actions[1])
+    assert_option_leaves_alone(load_shipped("push_drag"), "steer_push")
 
 
 def test_generate_returns_exactly_the_successes_asked_for_seeded_and_with_its_noise():
@@ -1080,33 +1085,18 @@ def test_a_drag_height_beyond_half_the_blocks_height_is_refused(height):
 def test_steering_a_drag_keeps_more_attempts_of_a_two_stroke_drag_and_leaves_other_demos_alone():
     """test54 lifts the hand between two strokes, the second over the block: at the paper presets'
     settings with every other path option, one batch of 64 worlds each way, steering keeps at least
-    0.1 more (0.73 -> 0.9 over 512, docs/BENCHMARKS.md). A pick-up gets the same actions either way."""
+    0.1 more (0.73 -> 0.92 over 512, docs/BENCHMARKS.md). A pick-up gets the same actions either way."""
     import dataclasses
     from pathlib import Path
 
     from omegaconf import OmegaConf
 
-    from torchrl_demoaug.demos.noise import AUTHORS_NOISE
     from torchrl_demoaug.demos.oculus import import_oculus
 
     root = Path(__file__).parents[1]
     every = Tracking(**OmegaConf.to_container(OmegaConf.load(root / "conf" / "tracking" / "every_option.yaml")))
     assert every.steer_drag
     demo = import_oculus(root / "tests" / "data" / "oculus_unseen" / "test54.txt", "push")
-    shares = []
-    for steer in (False, True):
-        sim = TaskSimulation(make_task("push", redraw_solved_starts=True), num_worlds=64, seed=0, gripper_action_scale=0.3)
-        augmenter = DemoAugmenter(sim, demo, AUTHORS_NOISE, seed=0, tracking=dataclasses.replace(every, steer_drag=steer))
-        shares.append(augmenter.run_batch()[1].mean())
-        sim.close()
+    shares = [batch_share(demo, dataclasses.replace(every, steer_drag=steer)) for steer in (False, True)]
     assert shares[1] >= shares[0] + 0.1, shares
-
-    pickup = load_shipped("push_pickup")
-    starts, goals = task_draws("push", 3)
-    observation = np.random.default_rng(0).normal(size=(3, 19))
-    actions = []
-    for steer in (False, True):
-        follower = DemoFollower(pickup, 3, 50, NoiseRanges((0.0, 0.0)), np.random.default_rng(0), Tracking(steer_drag=steer))
-        follower.reset(None, starts, goals)
-        actions.append(follower.act(observation, np.array([5, 20, 40])))
-    np.testing.assert_array_equal(actions[0], actions[1])
+    assert_option_leaves_alone(load_shipped("push_pickup"), "steer_drag")
