@@ -59,12 +59,16 @@ def test_the_page_connects_draws_the_streamed_scene_and_drives_the_recorder(live
         start = np.array(recorder.scene()["ee"])
         page.press("KeyC", "c")  # clutch on
         # The page's hand is the sim's, streamed back: hold each key until it has gone far enough there.
+        # Each axis is checked after its own key: on a loaded machine the streamed scene lags the
+        # key, the hand rises past the bar, and near the top of its reach it gives back some x.
         page.hold_until("KeyW", "w", f"teleopStatus.scene.ee[0] > {start[0] + 0.09}")  # forward: +x in the sim
+        forward = np.array(recorder.scene()["ee"]) - start
+        assert forward[0] > 0.08 and abs(forward[1]) < 0.02 and abs(forward[2]) < 0.02, forward
         page.hold_until("KeyR", "r", f"teleopStatus.scene.ee[2] > {start[2] + 0.04}")  # up: +z
         page.press("Space", " ")  # close the gripper
         page.wait_for("teleopStatus.scene && teleopStatus.scene.width < 0.03")
         moved = np.array(recorder.scene()["ee"]) - start
-        assert moved[0] > 0.08 and moved[2] > 0.03 and abs(moved[1]) < 0.02, moved
+        assert moved[2] - forward[2] > 0.03 and abs(moved[1]) < 0.02, moved
         # The page draws what the server streams back: the end effector it shows is the sim's.
         shown = np.array(page.evaluate("teleopStatus.scene.ee"))
         assert np.linalg.norm(shown - start) > 0.08
