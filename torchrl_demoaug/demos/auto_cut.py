@@ -182,18 +182,25 @@ def _grasp_after(frames: _Frames, k: int, after: int) -> int:
     return int(near[0])
 
 
+def lowest_over(hand: np.ndarray, start: np.ndarray, band: float = 1e-9) -> int | None:
+    """A drag's contact: the first frame at which ``hand [F, 3]`` is within GRASP_XY_TOLERANCE (x, y) of the
+    block's ``start`` and within ``band`` of the lowest it gets there; None if it never comes that near."""
+    near = np.flatnonzero(np.linalg.norm(hand[:, :2] - start[:2], axis=1) <= GRASP_XY_TOLERANCE)
+    if not len(near):
+        return None
+    return int(near[np.flatnonzero(hand[near, 2] <= hand[near, 2].min() + band)[0]])
+
+
 def _drag_contact(frames: _Frames) -> tuple[int, float]:
     """A drag's contact with block 0 and the hand's height there."""
-    xy_distance = np.linalg.norm(frames.hand[:, :2] - frames.starts[0, :2], axis=1)
-    near = np.flatnonzero(xy_distance <= GRASP_XY_TOLERANCE)
-    if not len(near):
+    contact = lowest_over(frames.hand, frames.starts[0])
+    if contact is None:
+        closest = np.linalg.norm(frames.hand[:, :2] - frames.starts[0, :2], axis=1).min()
         raise frames.refuse(
             f"the hand never comes within {GRASP_XY_TOLERANCE} m (x, y) of the block's recorded start "
-            f"{_fmt(frames.starts[0])} (closest {xy_distance.min():.3f} m)"
+            f"{_fmt(frames.starts[0])} (closest {closest:.3f} m)"
         )
-    # The drag's contact height: the lowest the hand gets over the block; contact is the first frame there.
-    contact_z = frames.hand[near, 2].min()
-    return int(near[np.flatnonzero(frames.hand[near, 2] <= contact_z + 1e-9)[0]]), contact_z
+    return contact, frames.hand[contact, 2]
 
 
 def _trim_start(position: np.ndarray, contact: int, start: np.ndarray) -> tuple[int, float]:

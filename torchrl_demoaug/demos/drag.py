@@ -17,13 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from torchrl_demoaug.demos.auto_cut import GRASP_XY_TOLERANCE, HALF_OPEN, lowest_over
 from torchrl_demoaug.demos.behind import DOWN, OVER_BLOCK, SETTLE_RADIUS, pushes_from_behind
 from torchrl_demoaug.demos.format import Demonstration
-from torchrl_demoaug.robot import MAX_GRIPPER_WIDTH
 
-# A hand within this of the block's recorded start (m, in x, y) is over it: the block is 4 cm wide,
-# 1 cm more for the recordings' rounding.
-OVER_START = 0.03
 # The recorded contact: the first frame over the block within this of the hand's lowest there (m).
 CONTACT_BAND = 0.005
 # The displacement command (a share of the full step) that leads the hand ahead of the block: 0.6
@@ -43,19 +40,17 @@ ON_BLOCK = 0.02
 
 def drags(demo: Demonstration) -> bool:
     """A push whose fingers never open (and that is not a push from behind)."""
-    return (demo.task == "push" and not pushes_from_behind(demo)
-            and bool((demo.waypoints[:, 3] < MAX_GRIPPER_WIDTH / 2).all()))
+    return demo.task == "push" and not pushes_from_behind(demo) and bool((demo.waypoints[:, 3] < HALF_OPEN).all())
 
 
 def drag_steps(demo: Demonstration, frames: np.ndarray) -> np.ndarray:
     """``[S]`` bool over the episode steps that use ``frames`` of ``demo``: dragging, from the frame of
     the recorded contact (the hand's lowest over the block's recorded start) to the episode's end."""
-    hand, start = demo.waypoints[:, :3], demo.object_starts[0]
-    over = np.flatnonzero(np.linalg.norm(hand[:, :2] - start[:2], axis=-1) <= OVER_START)
-    if not len(over):
-        raise ValueError(f"a drag must come within {OVER_START} m (x, y) of the block's recorded start "
+    start = demo.object_starts[0]
+    contact = lowest_over(demo.waypoints[:, :3], start, CONTACT_BAND)
+    if contact is None:
+        raise ValueError(f"a drag must come within {GRASP_XY_TOLERANCE} m (x, y) of the block's recorded start "
                          f"{start.round(3).tolist()}; this demonstration never does")
-    contact = over[np.flatnonzero(hand[over, 2] <= hand[over, 2].min() + CONTACT_BAND)[0]]
     return frames >= contact
 
 

@@ -48,9 +48,9 @@ class Tracking:
       (0: never waits);
     - ``steer_push``: a push from behind (demos/behind.py) puts the hand behind where the block is
       now, on its line to the goal, instead of along the planned line (``behind.steered``);
-    - ``steer_drag``: a drag (demos/drag.py) puts the hand on the block where it is now, led ahead
-      of it on its line to the goal as far as it lags its planned progress, instead of along the
-      planned path from the contact on (``drag.steered_drag``);
+    - ``steer_drag``: a drag (demos/drag.py) puts the hand on the block where it is now, led a fixed
+      command's worth ahead of it on its line to the goal, instead of along the planned path from
+      the contact on (``drag.steered_drag``);
     - ``drag_height`` (m): the steered drag's fingertip target over the block's top (negative:
       pressed into it). Lighter keeps more attempts here; pressed in, the demos ask for the
       downward push an arm needs where the fingers slide over a lightly touched block (panda-gym's);
