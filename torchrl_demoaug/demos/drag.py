@@ -23,9 +23,10 @@ from torchrl_demoaug.demos.format import Demonstration
 
 # The recorded contact: the first frame over the block within this of the hand's lowest there (m).
 CONTACT_BAND = 0.005
-# The displacement command (a share of the full step) that leads the hand ahead of the block: 0.6
-# keeps 0.88-0.93 of the three drags' attempts (0.05-0.06 m at gain 10, measured over 128 attempts
-# each); less and the OU noise (sigma up to 0.3) drowns it, so that long drags run out of steps.
+# The displacement command (a share of the full step) that leads the hand ahead of the block: with
+# 0.6 the three drags keep 0.895-0.916 of their attempts (docs/BENCHMARKS.md, "Automatic cut");
+# about half of it or less is drowned by the OU noise (sigma up to 0.3), and long drags run out of
+# steps (scratch probes).
 DRAG_ACTION = 0.6
 # The fingertips' target over the block's top (m), ``tracking.drag_height``'s default. The hand reads
 # 7 mm over the top when its fingertips rest on it; a target at the recorded depth (1 cm into the
