@@ -174,6 +174,27 @@ def test_a_hidden_block_by_the_hand_moves_with_it_and_one_away_from_it_stays():
     assert np.allclose(still.positions()[0], [0.0, 0.0, 0.02])
     with pytest.raises(ValueError, match="follow_radius must be >= 0"):
         BlockTracker(1, follow_radius=-0.1)
+    with pytest.raises(ValueError, match="block_half_size must be > 0"):
+        BlockTracker(1, block_half_size=0.0)
+
+
+def test_a_hidden_block_moves_only_while_the_hand_touches_it():
+    """A hand that lifts off a block's top leaves it; one that holds it between the fingers carries it up."""
+    dt = 0.04
+    dragged = BlockTracker(1, follow_radius=0.05)
+    hand = np.array([0.0, 0.0, 0.047])  # the fingertips resting on the top of a block centred at 2 cm
+    dragged.update({0: _measurement([0.0, 0.0, 0.02], 0.0)}, 0.0, hand=hand)
+    dragged.update({}, dt, hand=hand + [0.01, 0.0, 0.0])  # dragged 1 cm along x
+    lifted = hand + [0.01, 0.0, 0.03]
+    dragged.update({}, 2 * dt, hand=lifted)  # the hand rises off the top ...
+    dragged.update({}, 3 * dt, hand=lifted + [0.03, 0.02, 0.0])  # ... and moves on above it
+    assert np.allclose(dragged.positions()[0], [0.01, 0.0, 0.02])  # where the drag let go of it
+    carried = BlockTracker(1, follow_radius=0.05)
+    hand = np.array([0.0, 0.0, 0.025])  # the block between the fingers
+    carried.update({0: _measurement([0.0, 0.0, 0.02], 0.0)}, 0.0, hand=hand)
+    for k in range(1, 4):
+        carried.update({}, k * dt, hand=hand + k * np.array([0.01, 0.0, 0.02]))
+    assert np.allclose(carried.positions()[0], [0.03, 0.0, 0.08])  # carried up with the hand
 
 
 def test_euler_angles_match_the_sim():

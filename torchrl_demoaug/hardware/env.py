@@ -100,7 +100,7 @@ class HardwareEnvConfig:
     max_episodes: int | None = None  # park after this many episodes
     pose_smoothing: float = 1.0  # block tracker (perception.block_tracker)
     velocity_smoothing: float = 0.5
-    hidden_block_follow_radius: float = 0.05  # a hidden block this close to the hand moves with it (0: stays put)
+    hidden_block_follow_radius: float = 0.05  # a hidden block the hand touches this close to its centre moves with it (0: stays put)
     safety: SafetyLimits = field(default_factory=SafetyLimits)
     # A step whose target the speed cap would hold back: "stretched" takes as many periods as the cap
     # needs to get there, so the arm moves per action as in training, slower (of the five policies
@@ -173,7 +173,7 @@ class FrankaHardwareEnv(EnvBase):
                 raise ValueError(f"the {name} {np.round(position, 3).tolist()} is outside the workspace box")
         self.detector = TagDetector(calibration.intrinsics, self.layout.tag_size, self.layout.tag_sizes())
         self.tracker = BlockTracker(len(task.objects), config.pose_smoothing, config.velocity_smoothing,
-                                    config.hidden_block_follow_radius)
+                                    config.hidden_block_follow_radius, self.layout.half_size)
         self.episodes_done = 0
         self.parked = False
         self.park_reason = ""

@@ -8,11 +8,18 @@ seen keeps its last pose with zero velocity (a block nobody touches stays
 put) and, if it should have been seen, its unseen-frame count grows; the
 hardware env ends the episode when that count passes its limit.
 
-Given the hand's position each frame, a hidden block within ``follow_radius``
-of it moves with the hand instead (never below the lowest height it was seen
-at, the table): a wrist camera cannot see a block under closed fingers or
+Given the hand's position each frame, a hidden block the hand can be moving
+moves with it instead: a wrist camera cannot see a block under closed fingers or
 between them, which is where a push drags it and a grasp carries it, so
-holding its last pose would show the policy a block left behind.
+holding its last pose would show the policy a block left behind. The hand moves
+a block only where it touches it: within ``follow_radius`` of its centre along
+the table and no higher than its top (``ON_TOP_MARGIN`` over it). From its top
+the hand drags the block along the table; between the fingers
+(``BETWEEN_FINGERS`` of its centre's height) it carries it up and down too,
+never below the lowest height the block was seen at, the table. A hand that
+lifts off a block's top leaves it where it was: following it up and across, as
+a radius around the hand alone did, moved the estimate of a block a drag had
+let go of centimetres from where it lay.
 """
 
 from __future__ import annotations
@@ -30,6 +37,13 @@ from torchrl_demoaug.perception.transforms import (
     rotation_vector,
 )
 
+# The grasp point reads 7 mm over a top its fingertips rest on (docs/DEMOS.md, the steered drag);
+# the rest allows for a tilted block and the measured hand's error (m).
+ON_TOP_MARGIN = 0.015
+# A block whose centre is within this of the grasp point's height is between the fingers (m):
+# the pads are 5 cm tall, a grasp holds the block by its middle.
+BETWEEN_FINGERS = 0.01
+
 
 @dataclass
 class TrackedBlock:
@@ -44,16 +58,19 @@ class TrackedBlock:
 
 class BlockTracker:
     def __init__(self, n_blocks: int, pose_smoothing: float = 1.0, velocity_smoothing: float = 0.5,
-                 follow_radius: float = 0.0):
+                 follow_radius: float = 0.0, block_half_size: float = 0.02):
         for name, value in (("pose_smoothing", pose_smoothing), ("velocity_smoothing", velocity_smoothing)):
             if not 0.0 < value <= 1.0:
                 raise ValueError(f"{name} must be in (0, 1], got {value}")
         if follow_radius < 0:
             raise ValueError(f"follow_radius must be >= 0 (0: hidden blocks stay put), got {follow_radius}")
+        if block_half_size <= 0:
+            raise ValueError(f"block_half_size must be > 0 (half a block's edge, m), got {block_half_size}")
         self.n_blocks = n_blocks
         self.pose_smoothing = pose_smoothing
         self.velocity_smoothing = velocity_smoothing
         self.follow_radius = follow_radius
+        self.block_half_size = block_half_size
         self.blocks: list[TrackedBlock | None] = [None] * n_blocks
         self._hand: tuple[np.ndarray, float] | None = None  # the last frame's hand position and time
 
@@ -99,8 +116,8 @@ class BlockTracker:
                     block.frames_unseen += 1
                     block.linear_velocity = np.zeros(3)
                     block.angular_velocity = np.zeros(3)
-                    if hand_motion is not None and np.linalg.norm(block.position - last_hand) < self.follow_radius:
-                        self._follow(block, *hand_motion)
+                    if hand_motion is not None:
+                        self._follow(block, last_hand, *hand_motion)
                 continue
             if block is None or block.frames_unseen > 0 or timestamp <= block.timestamp:
                 # First sight, or seen again after a gap: no trustworthy difference to take.
@@ -117,11 +134,16 @@ class BlockTracker:
             self._filter(block, measurement, timestamp)
             block.floor = min(block.floor, block.position[2])
 
-    @staticmethod
-    def _follow(block: TrackedBlock, motion: np.ndarray, dt: float) -> None:
-        """A hidden block by the hand moves as the hand did since the last frame (not into the table)."""
-        position = block.position + motion
-        position[2] = max(position[2], block.floor)
+    def _follow(self, block: TrackedBlock, hand: np.ndarray, motion: np.ndarray, dt: float) -> None:
+        """A hidden block the hand at ``hand`` touches moves as the hand did since then: along the table
+        from its top, in 3D between the fingers (not into the table)."""
+        offset = hand - block.position
+        if np.linalg.norm(offset[:2]) >= self.follow_radius or offset[2] > self.block_half_size + ON_TOP_MARGIN:
+            return
+        position = block.position.copy()
+        position[:2] += motion[:2]
+        if abs(offset[2]) <= BETWEEN_FINGERS:
+            position[2] = max(position[2] + motion[2], block.floor)
         block.linear_velocity = (position - block.position) / dt
         block.position = position
 
