@@ -4,7 +4,7 @@ What the Franka would run, with the robot and the world simulated (hardware/twin
 ``MujocoTwin``): the policy sees only what the wrist camera's rendered images give
 the AprilTag tracker; its targets are held to the default 0.25 m/s speed cap
 (``SafetyLimits.max_ee_speed``, about 1 cm a step where training moves 3-4 cm); a
-hidden block near the hand moves with it (the default follow radius); the goal
+hidden block the hand touches moves with it (the default follow radius); the goal
 comes from the goal tag, on the table (the hardware's default ``goal.lift`` 0, so a
 pick-and-place goal is on the table too); episodes last the task's steps. Each
 episode is scored by the twin's physics (the true block positions against the
