@@ -30,6 +30,7 @@ import numpy as np
 
 from torchrl_demoaug.envs.layout import pack_block
 from torchrl_demoaug.perception.block_measurement import BlockMeasurement
+from torchrl_demoaug.perception.cube_tags import TagLayout
 from torchrl_demoaug.perception.transforms import (
     euler_from_rotation,
     nearest_rotation,
@@ -58,7 +59,7 @@ class TrackedBlock:
 
 class BlockTracker:
     def __init__(self, n_blocks: int, pose_smoothing: float = 1.0, velocity_smoothing: float = 0.5,
-                 follow_radius: float = 0.0, block_half_size: float = 0.02):
+                 follow_radius: float = 0.0, block_half_size: float = TagLayout.half_size):
         for name, value in (("pose_smoothing", pose_smoothing), ("velocity_smoothing", velocity_smoothing)):
             if not 0.0 < value <= 1.0:
                 raise ValueError(f"{name} must be in (0, 1], got {value}")
